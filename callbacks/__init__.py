@@ -1,0 +1,9 @@
+"""mute-slam callbacks (installed as ``mute_slam.callbacks``).
+
+Import core code as ``from mute_slam... import ...`` here, never ``import callbacks``: a second copy of the
+classes under another name would break isinstance checks.
+"""
+
+from mute_slam.callbacks.slam_callback import SLAMCallback
+
+__all__ = ["SLAMCallback"]

@@ -1,0 +1,97 @@
+"""Base classes of the swappable components. They are plain ``nn.Module``s and know nothing of Lightning.
+
+YAML picks an implementation by ``class_path``/``init_args``; a user's own component is a subclass in their
+own package (see the README, "Plug in an encoder").
+"""
+
+from __future__ import annotations
+
+import torch
+from torch import nn
+
+from mute_slam.structures import RenderOutput
+
+
+class Encoder(nn.Module):
+    """Encodes world points inside one sub-map's box into feature vectors.
+
+    Each sub-map builds its own encoders, so the system takes an encoder *factory*: the class with its
+    hyper-parameters bound, called with the box. Subclasses keep ``bound`` as their first argument.
+
+    Args:
+        bound: (2, 3) axis-aligned box in world metres, ``[min; max]``.
+    """
+
+    def __init__(self, bound: torch.Tensor) -> None:
+        super().__init__()
+        bound = torch.as_tensor(bound, dtype=torch.float32)
+        if bound.shape != (2, 3) or not bool(torch.isfinite(bound).all()) or not bool((bound[1] > bound[0]).all()):
+            raise ValueError(f"encoder bound must be a finite (2, 3) [min; max] box with max > min, got {bound.tolist()}")
+        self.register_buffer("bound", bound.clone())
+
+    @property
+    def out_dim(self) -> int:
+        """Length of the feature vector."""
+        raise NotImplementedError
+
+    def normalise(self, x: torch.Tensor) -> torch.Tensor:
+        """World points (N, 3) to box coordinates in [0, 1]^3 (outside the box: outside [0, 1])."""
+        return (x - self.bound[0]) / (self.bound[1] - self.bound[0])
+
+    def forward(self, x: torch.Tensor) -> torch.Tensor:
+        """Features (N, out_dim) of world points ``x`` (N, 3); points outside the box get zeros."""
+        raise NotImplementedError
+
+
+class Decoder(nn.Module):
+    """Decodes a feature vector into a field value (TSDF or colour).
+
+    Args:
+        in_dim: length of the input feature vector (the encoder's ``out_dim``).
+    """
+
+    def __init__(self, in_dim: int) -> None:
+        super().__init__()
+        if in_dim < 1:
+            raise ValueError(f"decoder in_dim must be >= 1, got {in_dim}")
+        self.in_dim = in_dim
+
+    @property
+    def out_dim(self) -> int:
+        raise NotImplementedError
+
+    def forward(self, features: torch.Tensor) -> torch.Tensor:
+        """(N, in_dim) features to (N, out_dim) values."""
+        raise NotImplementedError
+
+
+class Renderer(nn.Module):
+    """Samples depths along rays, queries a field and composites colour and depth."""
+
+    def forward(
+        self, origins: torch.Tensor, directions: torch.Tensor, depth: torch.Tensor, field
+    ) -> RenderOutput:
+        """Render R rays.
+
+        Args:
+            origins: (R, 3) ray origins (camera centres) in world metres.
+            directions: (R, 3) world directions scaled so that the camera-z component is 1: the point at
+                parameter z is at depth z along the optical axis.
+            depth: (R,) measured depth guiding the samples (metres, > 0).
+            field: callable mapping world points (M, 3) to ``(tsdf (M,), rgb (M, 3))``.
+        """
+        raise NotImplementedError
+
+
+class Loss(nn.Module):
+    """One weighted term of the objective; the SLAM objective is the sum of its terms."""
+
+    def forward(self, output: RenderOutput, rgb: torch.Tensor, depth: torch.Tensor) -> torch.Tensor:
+        """Scalar loss, already multiplied by its weight.
+
+        Args:
+            output: the renderer's output for R rays.
+            rgb: (R, 3) observed colour in [0, 1].
+            depth: (R,) observed depth in metres (> 0).
+        """
+        raise NotImplementedError

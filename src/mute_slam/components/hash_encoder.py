@@ -1,0 +1,88 @@
+"""Shared machinery of the hash-grid encoders: table sizing from the box volume and the lookup call."""
+
+from __future__ import annotations
+
+import torch
+from torch import nn
+
+from mute_slam.components.base import Encoder
+from mute_slam.encoding import Backend, HashGridLayout, finest_resolution, hash_grid_encode, table_size
+
+
+class HashGridEncoder(Encoder):
+    """P summed ``dim``-dimensional multi-resolution hash grids over a sub-map box.
+
+    N_max and the table size H follow the box volume V (paper, Tri-plane Hash Encoding):
+    N_max = floor(resolution_factor * V^(1/3)) and H = N_max^2 (``power_of_two_table`` rounds H down to a
+    power of two as the reference code does). A level whose vertices fit H rows is dense, others hashed.
+
+    Args:
+        bound: (2, 3) box ``[min; max]`` in metres.
+        n_levels: resolution levels L.
+        base_resolution: coarsest resolution N_min.
+        features_per_level: features per level (chi).
+        resolution_factor: the factor of N_max (paper 50, reference code 100).
+        power_of_two_table: round H down to a power of two (reference code).
+        table_factor: multiplies H (the 3-D grid ablation uses 3).
+        init_scale: tables start uniform in [-init_scale, init_scale].
+        backend: ``auto`` (compiled kernel on CPU, grid_sample elsewhere), ``cpp``, ``torch`` or ``reference``.
+    """
+
+    n_grids: int = 1
+    grid_dim: int = 3
+
+    def __init__(
+        self,
+        bound: torch.Tensor,
+        n_levels: int = 16,
+        base_resolution: int = 16,
+        features_per_level: int = 2,
+        resolution_factor: float = 50.0,
+        power_of_two_table: bool = False,
+        table_factor: int = 1,
+        init_scale: float = 1e-4,
+        backend: Backend = "auto",
+    ) -> None:
+        super().__init__(bound)
+        if resolution_factor <= 0 or table_factor < 1 or init_scale < 0:
+            raise ValueError(
+                f"invalid encoder options: resolution_factor={resolution_factor}, "
+                f"table_factor={table_factor}, init_scale={init_scale}"
+            )
+        volume = float((self.bound[1] - self.bound[0]).prod())
+        self.finest = finest_resolution(volume, resolution_factor)
+        self.max_rows = table_size(self.finest, power_of_two_table) * table_factor
+        self.layout = HashGridLayout.create(
+            self.grid_dim, n_levels, base_resolution, self.finest, self.max_rows, features_per_level
+        )
+        self.backend = backend
+        table = torch.empty(self.n_grids, self.layout.n_rows, features_per_level)
+        self.table = nn.Parameter(table.uniform_(-init_scale, init_scale))
+
+    @property
+    def out_dim(self) -> int:
+        return self.layout.out_dim
+
+    def grid_coordinates(self, u: torch.Tensor) -> torch.Tensor:
+        """Box coordinates (N, 3) in [0, 1] to per-grid coordinates (N, P, D)."""
+        raise NotImplementedError
+
+    def forward(self, x: torch.Tensor) -> torch.Tensor:
+        return hash_grid_encode(self.table, self.grid_coordinates(self.normalise(x)), self.layout, self.backend)
+
+    def count_collisions(self, x: torch.Tensor) -> int:
+        """Table rows that two or more distinct grid vertices of the points ``x`` (N, 3) share.
+
+        Counted over every level and grid, for all corners the points touch: (distinct vertices) minus
+        (distinct rows they land in).
+        """
+        coords = self.grid_coordinates(self.normalise(x))
+        total = 0
+        bits = torch.cartesian_prod(*[torch.tensor([0, 1])] * self.grid_dim).reshape(-1, self.grid_dim)
+        for level, res in enumerate(self.layout.resolutions):
+            for p in range(self.n_grids):
+                cell = torch.floor(coords[:, p] * (res - 1)).clamp(0, res - 2).long()
+                vertices = (cell[:, None, :] + bits[None]).reshape(-1, self.grid_dim).unique(dim=0)
+                rows = self.layout.corner_index(level, vertices).unique()
+                total += vertices.shape[0] - rows.shape[0]
+        return total

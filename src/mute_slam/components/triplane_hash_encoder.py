@@ -1,0 +1,23 @@
+"""The paper's tri-plane hash encoding: three orthogonal 2-D hash grids whose features are summed."""
+
+from __future__ import annotations
+
+import torch
+
+from mute_slam.components.hash_encoder import HashGridEncoder
+
+
+class TriPlaneHashEncoder(HashGridEncoder):
+    """MUTE-SLAM's encoder: planes xy, xz and yz, each a 2-D multi-resolution hash grid (Instant-NGP).
+
+    A point is projected orthogonally onto each plane, interpolated bilinearly at every level, and the
+    three plane outputs are summed: F(p) = E_xy(p) + E_xz(p) + E_yz(p). A sub-map holds one of these for
+    the TSDF and one for colour. Arguments as in :class:`HashGridEncoder`.
+    """
+
+    n_grids = 3
+    grid_dim = 2
+    _planes = ((0, 1), (0, 2), (1, 2))
+
+    def grid_coordinates(self, u: torch.Tensor) -> torch.Tensor:
+        return torch.stack([u[:, list(axes)] for axes in self._planes], dim=1)

@@ -1,0 +1,72 @@
+"""The multi-map scene representation: sub-maps added at run time, each point encoded by the oldest one."""
+
+from __future__ import annotations
+
+import torch
+from torch import nn
+
+from mute_slam.map.submap import EncoderFactory, SubMap
+
+
+class MultiMap(nn.Module):
+    """An ordered set of sub-maps with "oldest map wins" routing in overlaps (paper, Mapping).
+
+    The reference code lets the newest claimant win inside runs of overlapping maps; here a point is
+    encoded by the first sub-map, in creation order, whose box contains it, and nowhere else.
+
+    Args:
+        encoder_factory: builds an encoder for a box; every sub-map uses it for TSDF and colour.
+    """
+
+    def __init__(self, encoder_factory: EncoderFactory) -> None:
+        super().__init__()
+        self.encoder_factory = encoder_factory
+        self.submaps = nn.ModuleList()
+
+    def __len__(self) -> int:
+        return len(self.submaps)
+
+    @property
+    def feature_dim(self) -> int:
+        """Feature length of every sub-map's encoders (raises before the first sub-map exists)."""
+        if not len(self.submaps):
+            raise RuntimeError("the multi-map has no sub-map yet")
+        return self.submaps[0].tsdf_encoder.out_dim
+
+    def add_submap(self, bound: torch.Tensor) -> SubMap:
+        """Create a sub-map for ``bound`` (2, 3) on this map's device and append it (it is the newest)."""
+        submap = SubMap(bound, self.encoder_factory)
+        if len(self.submaps) and submap.tsdf_encoder.out_dim != self.feature_dim:
+            raise ValueError("all sub-maps must produce features of the same length")
+        device = next((b.device for b in self.buffers()), torch.device("cpu"))
+        self.submaps.append(submap.to(device))
+        return submap
+
+    def route(self, x: torch.Tensor) -> torch.Tensor:
+        """(N,) int64 index of the oldest sub-map containing each point of ``x`` (N, 3); -1 outside all."""
+        owner = torch.full(x.shape[:1], -1, dtype=torch.long, device=x.device)
+        for k in range(len(self.submaps) - 1, -1, -1):
+            owner = torch.where(self.submaps[k].contains(x), k, owner)
+        return owner
+
+    def encode(self, x: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
+        """TSDF features (N, F), colour features (N, F) and owner (N,) for world points ``x`` (N, 3).
+
+        Points outside every sub-map get zero features and owner -1.
+        """
+        owner = self.route(x)
+        dim = self.feature_dim
+        tsdf = x.new_zeros(x.shape[0], dim)
+        color = x.new_zeros(x.shape[0], dim)
+        for k, submap in enumerate(self.submaps):
+            index = (owner == k).nonzero().squeeze(1)
+            if index.numel() == 0:
+                continue
+            points = x.index_select(0, index)
+            tsdf = tsdf.index_copy(0, index, submap.tsdf_encoder(points))
+            color = color.index_copy(0, index, submap.color_encoder(points))
+        return tsdf, color, owner
+
+    def observed(self, x: torch.Tensor) -> list[int]:
+        """Indices of the sub-maps that encode at least one of the points ``x`` (N, 3)."""
+        return sorted(set(self.route(x).unique().tolist()) - {-1})
