@@ -68,7 +68,11 @@ class HashGridEncoder(Encoder):
         raise NotImplementedError
 
     def forward(self, x: torch.Tensor) -> torch.Tensor:
-        return hash_grid_encode(self.table, self.grid_coordinates(self.normalise(x)), self.layout, self.backend)
+        u = self.normalise(x)
+        features = hash_grid_encode(self.table, self.grid_coordinates(u), self.layout, self.backend)
+        # A point outside the box may still project inside some plane; the contract is zero for it.
+        inside = ((u >= 0) & (u <= 1)).all(dim=-1, keepdim=True)
+        return features * inside
 
     def count_collisions(self, x: torch.Tensor) -> int:
         """Table rows that two or more distinct grid vertices of the points ``x`` (N, 3) share.

@@ -1,0 +1,138 @@
+"""Hash-grid encoders: backend parity (values and gradients), finite differences, fitting, collisions."""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+
+import pytest
+import torch
+
+from mute_slam.components import GridHashEncoder, TriPlaneHashEncoder
+from mute_slam.encoding import cpp_kernel
+
+BOX = torch.tensor([[-1.0, -0.5, 0.0], [1.0, 1.5, 1.5]])  # V = 6 m^3
+
+
+def _points(n: int, seed: int = 0, margin: float = 1e-3) -> torch.Tensor:
+    g = torch.Generator().manual_seed(seed)
+    u = margin + (1 - 2 * margin) * torch.rand(n, 3, generator=g)
+    return BOX[0] + u * (BOX[1] - BOX[0])
+
+
+def _values_and_grads(encoder, x):
+    x = x.clone().requires_grad_()
+    out = encoder(x)
+    weight = torch.randn(out.shape, generator=torch.Generator().manual_seed(1))
+    grad_table, grad_x = torch.autograd.grad((out * weight).sum(), [encoder.table, x])
+    return out, grad_table, grad_x
+
+
+def _encoder_pair(cls, backend, **kwargs):
+    torch.manual_seed(3)
+    ref = cls(BOX, backend="reference", init_scale=0.5, **kwargs)
+    other = cls(BOX, backend=backend, init_scale=0.5, **kwargs)
+    other.load_state_dict(ref.state_dict())
+    return ref, other
+
+
+@pytest.mark.parametrize("backend", ["torch", "cpp"])
+@pytest.mark.parametrize(
+    "cls, kwargs",
+    [
+        (TriPlaneHashEncoder, {}),  # paper sizing: every level dense
+        (TriPlaneHashEncoder, {"resolution_factor": 100.0, "power_of_two_table": True}),  # finest levels hashed
+        (GridHashEncoder, {}),  # 3-D: most levels hashed
+    ],
+)
+def test_fast_paths_match_reference(backend, cls, kwargs):
+    if backend == "cpp" and not cpp_kernel.available():
+        pytest.skip(f"compiled kernel unavailable here: {cpp_kernel.failure()}")
+    ref, fast = _encoder_pair(cls, backend, **kwargs)
+    x = _points(3000)
+    for expected, actual in zip(_values_and_grads(ref, x), _values_and_grads(fast, x)):
+        scale = float(expected.detach().abs().max())
+        assert torch.allclose(actual, expected, atol=2e-6 * scale, rtol=1e-4), float((actual - expected).abs().max()) / scale
+
+
+def test_points_outside_the_box_get_zero_features_and_no_gradient():
+    for backend in ["reference", "torch"] + (["cpp"] if cpp_kernel.available() else []):
+        enc = TriPlaneHashEncoder(BOX, backend=backend, init_scale=0.5)
+        x = torch.tensor([[5.0, 0.0, 0.5], [0.0, 0.5, 0.7]], requires_grad=True)
+        out = enc(x)
+        assert torch.all(out[0] == 0) and torch.any(out[1] != 0)
+        (grad,) = torch.autograd.grad(out.sum(), [x])
+        assert torch.all(grad[0] == 0)
+
+
+@pytest.mark.parametrize("cls", [TriPlaneHashEncoder, GridHashEncoder])
+def test_reference_gradients_match_finite_differences(cls):
+    enc = cls(BOX, backend="reference", init_scale=0.5, n_levels=3, base_resolution=4,
+              resolution_factor=4.0).double()
+    x = _points(6, seed=2).double().requires_grad_()
+
+    def f(table, points):
+        return torch.func.functional_call(enc, {"table": table}, (points,))
+
+    assert torch.autograd.gradcheck(f, (enc.table.detach().clone().requires_grad_(), x), eps=1e-6, atol=1e-5)
+
+
+def test_encoder_fits_an_analytic_field():
+    """Tri-plane features + a linear read-out reproduce a smooth 3-D field to a few percent of its range."""
+    torch.manual_seed(0)
+    box = torch.tensor([[0.0, 0.0, 0.0], [1.0, 1.0, 1.0]])
+    enc = TriPlaneHashEncoder(box, init_scale=1e-4)
+    head = torch.nn.Sequential(torch.nn.Linear(enc.out_dim, 32), torch.nn.ReLU(), torch.nn.Linear(32, 1))
+
+    def field(p):
+        return torch.sin(2 * torch.pi * p[:, 0]) * torch.cos(2 * torch.pi * p[:, 1]) + p[:, 2] ** 2
+
+    opt = torch.optim.Adam([*enc.parameters(), *head.parameters()], lr=1e-2)
+    for _ in range(1500):
+        p = torch.rand(2048, 3)
+        loss = ((head(enc(p)).squeeze(1) - field(p)) ** 2).mean()
+        opt.zero_grad()
+        loss.backward()
+        opt.step()
+    test = torch.rand(5000, 3, generator=torch.Generator().manual_seed(9))
+    with torch.no_grad():
+        rmse = ((head(enc(test)).squeeze(1) - field(test)) ** 2).mean().sqrt()
+    assert rmse < 0.03, f"held-out RMSE {rmse:.4f} (field range 3)"
+
+
+def test_triplane_collides_less_than_a_3d_grid_of_equal_table_size():
+    box = torch.tensor([[0.0, 0.0, 0.0], [2.0, 2.0, 2.0]])
+    tri = TriPlaneHashEncoder(box, resolution_factor=100.0, power_of_two_table=True, backend="reference")
+    grid = GridHashEncoder(box, resolution_factor=100.0, power_of_two_table=True, table_factor=1, backend="reference")
+    assert tri.max_rows == grid.max_rows
+    x = box[1] * torch.rand(20000, 3, generator=torch.Generator().manual_seed(5))
+    tri_collisions, grid_collisions = tri.count_collisions(x), grid.count_collisions(x)
+    assert 0 < tri_collisions < grid_collisions / 5, (tri_collisions, grid_collisions)
+    assert TriPlaneHashEncoder(box, backend="reference").count_collisions(x) == 0  # paper sizing: dense
+
+
+def test_unknown_backend_is_rejected():
+    enc = TriPlaneHashEncoder(BOX, backend="gpu-magic")
+    with pytest.raises(ValueError, match="unknown encoder backend 'gpu-magic'"):
+        enc(_points(4))
+
+
+def test_missing_compiler_falls_back_with_one_warning():
+    code = (
+        "import warnings, torch\n"
+        "from mute_slam.components import TriPlaneHashEncoder\n"
+        "box = torch.tensor([[0., 0, 0], [1, 1, 1]])\n"
+        "with warnings.catch_warnings(record=True) as caught:\n"
+        "    warnings.simplefilter('always')\n"
+        "    enc = TriPlaneHashEncoder(box, init_scale=0.5)\n"
+        "    x = torch.rand(100, 3)\n"
+        "    a = enc(x); b = enc(x)\n"
+        "ref = TriPlaneHashEncoder(box, backend='reference'); ref.load_state_dict(enc.state_dict())\n"
+        "msgs = [str(w.message) for w in caught if 'kernel unavailable' in str(w.message)]\n"
+        "print(len(msgs), float((a - ref(x)).abs().max()))\n"
+    )
+    env = dict(os.environ, MUTE_SLAM_NO_CPP="1")
+    out = subprocess.run([sys.executable, "-c", code], env=env, check=True, capture_output=True, text=True).stdout
+    count, error = out.split()
+    assert count == "1" and float(error) < 1e-6
