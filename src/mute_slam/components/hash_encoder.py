@@ -84,9 +84,10 @@ class HashGridEncoder(Encoder):
         total = 0
         bits = torch.cartesian_prod(*[torch.tensor([0, 1])] * self.grid_dim).reshape(-1, self.grid_dim)
         for level, res in enumerate(self.layout.resolutions):
+            strides = res ** torch.arange(self.grid_dim)
             for p in range(self.n_grids):
                 cell = torch.floor(coords[:, p] * (res - 1)).clamp(0, res - 2).long()
-                vertices = (cell[:, None, :] + bits[None]).reshape(-1, self.grid_dim).unique(dim=0)
-                rows = self.layout.corner_index(level, vertices).unique()
-                total += vertices.shape[0] - rows.shape[0]
+                ids = ((cell[:, None, :] + bits[None]) * strides).sum(-1).unique()  # one id per distinct vertex
+                vertices = torch.stack([(ids // res**d) % res for d in range(self.grid_dim)], dim=-1)
+                total += ids.numel() - self.layout.corner_index(level, vertices).unique().numel()
         return total
