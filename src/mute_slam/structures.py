@@ -42,3 +42,69 @@ class RenderOutput:
         ):
             if tuple(getattr(self, name).shape) != shape:
                 raise ValueError(f"RenderOutput.{name} has shape {tuple(getattr(self, name).shape)}, expected {shape}")
+
+
+@dataclass(frozen=True)
+class Camera:
+    """Pinhole intrinsics of a ``width`` x ``height`` image; pixel (u, v) integer coordinates are centres.
+
+    A pixel's ray in camera coordinates is ((u - cx) / fx, (v - cy) / fy, 1) (OpenCV axes).
+    """
+
+    width: int
+    height: int
+    fx: float
+    fy: float
+    cx: float
+    cy: float
+
+    def __post_init__(self) -> None:
+        if self.width < 1 or self.height < 1 or not (self.fx > 0 and self.fy > 0):
+            raise ValueError(f"invalid camera: {self}")
+
+    def scaled(self, width: int, height: int) -> Camera:
+        """The same camera at another resolution (pixel-centre convention preserved)."""
+        sx, sy = width / self.width, height / self.height
+        return Camera(width, height, self.fx * sx, self.fy * sy, (self.cx + 0.5) * sx - 0.5, (self.cy + 0.5) * sy - 0.5)
+
+    def as_tensor(self) -> torch.Tensor:
+        """(4,) float32 ``[fx, fy, cx, cy]``."""
+        return torch.tensor([self.fx, self.fy, self.cx, self.cy], dtype=torch.float32)
+
+    def pixel_directions(self) -> torch.Tensor:
+        """(H, W, 3) camera-frame ray directions with unit z of every pixel."""
+        v, u = torch.meshgrid(torch.arange(self.height), torch.arange(self.width), indexing="ij")
+        return torch.stack([(u - self.cx) / self.fx, (v - self.cy) / self.fy, torch.ones(v.shape)], dim=-1).float()
+
+
+@dataclass
+class Frame:
+    """One RGB-D frame, as every data set yields it.
+
+    Args:
+        index: position in the sequence (0-based, after stride).
+        rgb: (H, W, 3) float32 colour in [0, 1].
+        depth: (H, W) float32 depth in metres along the optical axis, 0 = invalid.
+        camera: intrinsics of this frame.
+        pose: (4, 4) float32 ground-truth camera-to-world (OpenCV axes), or None where unknown.
+        timestamp: the data set's own time stamp in seconds, else the frame index.
+    """
+
+    index: int
+    rgb: torch.Tensor
+    depth: torch.Tensor
+    camera: Camera
+    pose: torch.Tensor | None = None
+    timestamp: float | None = None
+
+    def __post_init__(self) -> None:
+        h, w = self.camera.height, self.camera.width
+        if tuple(self.rgb.shape) != (h, w, 3) or tuple(self.depth.shape) != (h, w):
+            raise ValueError(
+                f"frame {self.index}: rgb {tuple(self.rgb.shape)} / depth {tuple(self.depth.shape)} do not match "
+                f"the {w}x{h} camera"
+            )
+        if self.pose is not None and tuple(self.pose.shape) != (4, 4):
+            raise ValueError(f"frame {self.index}: pose must be 4x4, got {tuple(self.pose.shape)}")
+        if self.timestamp is None:
+            self.timestamp = float(self.index)

@@ -43,7 +43,7 @@ inline bool corners(const float* u, const Level& lv, int64_t* index, float* weig
   for (int d = 0; d < D; ++d) {
     if (!(u[d] >= 0.f && u[d] <= 1.f)) return false;
     const float x = u[d] * static_cast<float>(lv.resolution - 1);
-    int64_t c = static_cast<int64_t>(std::floor(x));
+    int64_t c = static_cast<int64_t>(x);  // x >= 0 here, so truncation is floor (and no libm call)
     c = std::min<int64_t>(std::max<int64_t>(c, 0), lv.resolution - 2);
     cell[d] = c;
     frac[d] = x - static_cast<float>(c);

@@ -1,0 +1,67 @@
+"""Lazy build-and-load of mute-slam's C++ extensions (``torch.utils.cpp_extension``), with a cache.
+
+Nothing compiles at import. The first use of an extension builds it (tens of seconds) into a folder keyed
+by its source and the torch version, under ``$MUTE_SLAM_CACHE`` or ``~/.cache/mute_slam``; later processes
+load it in a fraction of a second. Where it cannot be built (no compiler, ``MUTE_SLAM_NO_CPP=1``), callers
+get None and the reason, and fall back to pure PyTorch.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import os
+import sys
+from pathlib import Path
+from types import ModuleType
+
+import torch
+
+_loaded: dict[Path, ModuleType | None] = {}
+_failures: dict[Path, str] = {}
+
+
+def build_name(source: Path) -> str:
+    digest = hashlib.sha1(source.read_bytes() + torch.__version__.encode()).hexdigest()[:12]
+    return f"mute_slam_{source.stem}_{digest}"
+
+
+def cache_dir(source: Path) -> Path:
+    root = Path(os.environ.get("MUTE_SLAM_CACHE", Path.home() / ".cache" / "mute_slam"))
+    return root / "kernels" / build_name(source)
+
+
+def load_extension(source: Path) -> ModuleType | None:
+    """The compiled module for ``source`` (a .cpp file), or None when it cannot be built."""
+    if source in _loaded:
+        return _loaded[source]
+    module = None
+    if os.environ.get("MUTE_SLAM_NO_CPP"):
+        _failures[source] = "disabled by MUTE_SLAM_NO_CPP"
+    else:
+        try:
+            from torch.utils import cpp_extension
+
+            # The ninja that pip installs lives beside the interpreter, which may not be on PATH.
+            bin_dir = str(Path(sys.executable).parent)
+            if bin_dir not in os.environ.get("PATH", "").split(os.pathsep):
+                os.environ["PATH"] = bin_dir + os.pathsep + os.environ.get("PATH", "")
+            build = cache_dir(source)
+            build.mkdir(parents=True, exist_ok=True)
+            module = cpp_extension.load(
+                name=build_name(source),
+                sources=[str(source)],
+                extra_cflags=["-O3", "-march=native", "-fopenmp"],
+                extra_ldflags=["-fopenmp"],
+                build_directory=str(build),
+                verbose=False,
+            )
+        except Exception as error:  # noqa: BLE001 - any build failure means "use the fallback"
+            lines = str(error).strip().splitlines()
+            _failures[source] = f"{type(error).__name__}: {lines[-1] if lines else ''}"
+    _loaded[source] = module
+    return module
+
+
+def failure(source: Path) -> str | None:
+    """Why ``source`` is unavailable (None when it loaded or was never tried)."""
+    return _failures.get(source)
