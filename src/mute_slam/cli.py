@@ -7,6 +7,7 @@ import sys
 
 _COMMANDS = {
     "fit": "run MUTE-SLAM on a sequence (mute-slam fit --config configs/<data set>.yaml)",
+    "synth": "write a synthetic RGB-D sequence with ground truth in the Replica layout",
 }
 
 
@@ -28,6 +29,10 @@ def main(argv: list[str] | None = None) -> int:
     if not argv or argv[0] not in _COMMANDS:
         parser.parse_args(argv or ["--help"])
         return 0
+    if argv[0] == "synth":
+        from mute_slam.synthetic.command import main as synth
+
+        return synth(argv[1:])
     print(f"mute-slam {argv[0]}: not built yet (the SLAM loop lands with its own issue)", file=sys.stderr)
     return 2
 

@@ -19,19 +19,20 @@ def render_frame(
     camera: Camera,
     sensor: SensorModel | None = None,
     generator: torch.Generator | None = None,
+    backend: str = "auto",
 ) -> tuple[torch.Tensor, torch.Tensor]:
     """Colour (H, W, 3) in [0, 1] and depth (H, W) in metres seen from camera-to-world ``pose`` (4, 4).
 
     Without a sensor model the depth is exact: the distance along the optical axis to the first surface
-    (0 where a ray hits nothing).
+    (0 where a ray hits nothing). ``backend`` picks the ray caster (``auto``, ``cpp`` or ``torch``).
     """
     pose = torch.as_tensor(pose, dtype=torch.float32)
-    hits, directions = scene.cast_camera(pose, camera)  # directions have camera-z 1, so t is depth
+    hits, directions = scene.cast_camera(pose, camera, backend)  # directions have camera-z 1, so t is depth
     origins = pose[:3, 3].expand_as(directions)
     hit = torch.isfinite(hits.t)
     t = torch.where(hit, hits.t, torch.zeros_like(hits.t))
     points = origins + t[:, None] * directions
-    rgb = shade(points, hits.normal, scene.materials, hits.index)
+    rgb = shade(points, hits.normal, scene.material_table, hits.index)
     depth = t.reshape(camera.height, camera.width)
     rgb = rgb.reshape(camera.height, camera.width, 3)
     if sensor is not None:

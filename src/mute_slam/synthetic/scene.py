@@ -17,7 +17,7 @@ from pathlib import Path
 
 from mute_slam import native
 from mute_slam.synthetic.primitives import Boxes, Cylinders, Hits, Spheres
-from mute_slam.synthetic.texture import Material
+from mute_slam.synthetic.texture import Material, pack_materials
 
 SCENES = ("room", "apartment")
 _RAYCAST_SOURCE = Path(__file__).with_name("raycast_cpu.cpp")
@@ -48,6 +48,13 @@ class Scene:
     closed: bool
     look: Literal["sweep", "along"]
     extra: dict = field(default_factory=dict)
+
+    @property
+    def material_table(self) -> torch.Tensor:
+        """(M, 9) packed materials for :func:`mute_slam.synthetic.texture.shade` (built once)."""
+        if "material_table" not in self.extra:
+            self.extra["material_table"] = pack_materials(self.materials)
+        return self.extra["material_table"]
 
     def _groups(self):
         offset = 0

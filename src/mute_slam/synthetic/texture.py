@@ -17,7 +17,7 @@ import torch.nn.functional as F
 PATTERNS = ("noise", "tiles", "stripes")
 OCTAVES = (1.0, 3.7, 13.1, 41.0)  # multiples of a material's base frequency
 _OCTAVE_WEIGHTS = torch.tensor([0.4, 0.3, 0.2, 0.1])
-_LATTICE = 64
+_LATTICE = 32  # small enough to stay in cache (4 x 33^3 floats)
 _LIGHT = F.normalize(torch.tensor([0.4, 0.25, 0.88]), dim=0)
 
 
@@ -55,39 +55,36 @@ def value_noise(points: torch.Tensor, frequency: torch.Tensor) -> torch.Tensor:
     """(N, 4) noise in [0, 1] at the four octaves of per-point base ``frequency`` (N,) for points (N, 3)."""
     octaves = torch.tensor(OCTAVES)
     x = points[None] * (frequency[None, :, None] * octaves[:, None, None])  # (4, N, 3) lattice units
-    grid = torch.remainder(x, _LATTICE) / _LATTICE * 2 - 1
+    grid = torch.remainder(x, _LATTICE) * (2.0 / _LATTICE) - 1  # the lattice tiles space periodically
     sampled = F.grid_sample(_lattice(), grid[:, None, None], mode="bilinear", align_corners=True)
     return sampled.reshape(len(OCTAVES), -1).t()
 
 
-def _table(materials: list[Material]) -> dict[str, torch.Tensor]:
-    g = torch.Generator().manual_seed(0)
-    offsets = torch.stack([torch.rand(3, generator=g.manual_seed(m.seed % (2**31))) * 1000 for m in materials])
-    return {
-        "colour": torch.tensor([m.colour for m in materials]),
-        "scale": torch.tensor([m.scale for m in materials]),
-        "contrast": torch.tensor([m.contrast for m in materials]),
-        "pattern": torch.tensor([PATTERNS.index(m.pattern) for m in materials]),
-        "offset": offsets,
-    }
+def pack_materials(materials: list[Material]) -> torch.Tensor:
+    """(M, 9) packed per-material parameters: colour (3), scale, contrast, pattern, noise offset (3)."""
+    rows = []
+    for m in materials:
+        offset = torch.rand(3, generator=torch.Generator().manual_seed(m.seed % (2**31))) * 1000
+        rows.append(torch.tensor([*m.colour, m.scale, m.contrast, PATTERNS.index(m.pattern), *offset.tolist()]))
+    return torch.stack(rows)
 
 
-def shade(points: torch.Tensor, normals: torch.Tensor, materials: list[Material], index: torch.Tensor) -> torch.Tensor:
-    """RGB (N, 3) in [0, 1] of surface points hit on primitives ``index`` (N,), -1 for background (black)."""
-    rgb = torch.zeros(points.shape[0], 3)
-    hit = (index >= 0).nonzero().squeeze(1)
-    if hit.numel() == 0:
-        return rgb
-    table = _table(materials)
-    m = index[hit]
-    p, scale, contrast = points[hit], table["scale"][m], table["contrast"][m]
-    noise = value_noise(p + table["offset"][m], scale)  # (n, 4)
+def shade(points: torch.Tensor, normals: torch.Tensor, materials: torch.Tensor, index: torch.Tensor) -> torch.Tensor:
+    """RGB (N, 3) in [0, 1] of surface points hit on primitives ``index`` (N,), -1 for background (black).
+
+    ``materials`` is the (M, 9) table of :func:`pack_materials`.
+    """
+    params = materials[index.clamp_min(0)]  # one gather for every parameter
+    colour, scale, contrast = params[:, 0:3], params[:, 3], params[:, 4]
+    pattern_id, offset = params[:, 5].long(), params[:, 6:9]
+    p = torch.nan_to_num(points, posinf=0.0, neginf=0.0)
+    noise = value_noise(p + offset, scale)  # (N, 4)
     detail = noise @ _OCTAVE_WEIGHTS
     tiles = 0.35 + 0.65 * (torch.floor(p * scale[:, None]).long().sum(-1) % 2).float()
     stripes = 0.5 + 0.5 * torch.sin(2 * torch.pi * scale * 3 * (p[:, 0] + p[:, 1] + 0.3 * detail))
-    pattern = torch.stack([detail, tiles, stripes], dim=-1).gather(1, table["pattern"][m][:, None]).squeeze(1)
+    pattern = torch.where(pattern_id == 0, detail, torch.where(pattern_id == 1, tiles, stripes))
     value = 1 - contrast + contrast * (0.5 * pattern + 0.5 * (noise[:, 2] + noise[:, 3]))
-    tint = 0.8 + 0.4 * noise[:, 1:2] * table["colour"][m]
-    light = 0.55 + 0.45 * (normals[hit] @ _LIGHT).abs()
-    rgb[hit] = (table["colour"][m] * value[:, None] * tint * light[:, None]).clamp(0, 1)
-    return rgb
+    tint = 0.8 + 0.4 * noise[:, 1:2] * colour
+    light = 0.55 + 0.45 * (normals @ _LIGHT).abs()
+    rgb = (colour * (value * light)[:, None] * tint).clamp(0, 1)
+    return torch.where((index >= 0)[:, None], rgb, torch.zeros_like(rgb))

@@ -1,0 +1,103 @@
+"""Replica in the NICE-SLAM render layout (also what ``mute-slam synth`` writes)."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+
+from mute_slam.data.base import DataError, FrameDataset, check_pose, read_color, read_depth, require_dir
+from mute_slam.structures import Camera
+
+# The intrinsics of NICE-SLAM's Replica renders, used when no cam_params.json is found.
+REPLICA_CAMERA = Camera(1200, 680, 600.0, 600.0, 599.5, 339.5)
+REPLICA_DEPTH_SCALE = 6553.5
+
+
+def read_cam_params(folder: Path) -> tuple[Camera, float] | None:
+    """Camera and depth scale from ``cam_params.json`` in ``folder`` or its parent, as the Replica release
+    ships it: ``{"camera": {"w", "h", "fx", "fy", "cx", "cy", "scale"}}``."""
+    for candidate in (folder / "cam_params.json", folder.parent / "cam_params.json"):
+        if candidate.is_file():
+            try:
+                cam = json.loads(candidate.read_text())["camera"]
+                camera = Camera(int(cam["w"]), int(cam["h"]), float(cam["fx"]), float(cam["fy"]),
+                                float(cam["cx"]), float(cam["cy"]))
+                return camera, float(cam["scale"])
+            except (KeyError, TypeError, ValueError, json.JSONDecodeError) as error:
+                raise DataError(f"{candidate}: not a Replica cam_params.json ({error})") from None
+    return None
+
+
+class ReplicaDataset(FrameDataset):
+    """A Replica sequence in the NICE-SLAM layout::
+
+        <root>/
+          results/frame000000.jpg ...   colour
+          results/depth000000.png ...   uint16 depth, metres = raw / scale (6553.5)
+          traj.txt                      one row-major 4x4 camera-to-world per line (OpenCV axes)
+          cam_params.json               optional here or in the parent folder
+
+    Args:
+        root: the sequence folder.
+        camera: intrinsics when no cam_params.json is found (default: NICE-SLAM's Replica camera).
+        depth_scale: raw depth units per metre when no cam_params.json is found.
+        stride: keep every ``stride``-th frame.
+        max_frames: stop after this many frames.
+    """
+
+    def __init__(
+        self,
+        root: str | Path,
+        camera: Camera | None = None,
+        depth_scale: float = REPLICA_DEPTH_SCALE,
+        stride: int = 1,
+        max_frames: int | None = None,
+    ) -> None:
+        super().__init__(stride, max_frames)
+        self.root = require_dir(Path(root), "Replica sequence")
+        results = require_dir(self.root / "results", "Replica results")
+        self.color_paths = sorted(results.glob("frame*.jpg")) or sorted(results.glob("frame*.png"))
+        self.depth_paths = sorted(results.glob("depth*.png"))
+        if not self.color_paths:
+            raise DataError(f"no colour frames (frame*.jpg) in {results}")
+        if len(self.color_paths) != len(self.depth_paths):
+            raise DataError(
+                f"{results}: {len(self.color_paths)} colour frames but {len(self.depth_paths)} depth frames"
+            )
+        found = read_cam_params(self.root)
+        self.camera, self.depth_scale = found if found else (camera or REPLICA_CAMERA, depth_scale)
+        self.poses = self._read_trajectory(self.root / "traj.txt", len(self.color_paths))
+
+    @staticmethod
+    def _read_trajectory(path: Path, frames: int) -> np.ndarray:
+        if not path.is_file():
+            raise DataError(f"trajectory file not found: {path}")
+        rows = [line.split() for line in path.read_text().splitlines() if line.strip()]
+        for number, row in enumerate(rows, 1):
+            if len(row) != 16:
+                raise DataError(f"{path}:{number}: expected 16 numbers (a row-major 4x4 pose), got {len(row)}")
+        if len(rows) < frames:
+            raise DataError(f"{path}: {len(rows)} poses for {frames} frames")
+        try:
+            poses = np.asarray(rows[:frames], dtype=np.float64).reshape(-1, 4, 4)
+        except ValueError as error:
+            raise DataError(f"{path}: not numeric ({error})") from None
+        return np.stack([check_pose(p, str(path)) for p in poses])
+
+    def raw_length(self) -> int:
+        return len(self.color_paths)
+
+    def read(self, raw_index: int):
+        size = (self.camera.width, self.camera.height)
+        rgb = read_color(self.color_paths[raw_index], size)
+        depth = read_depth(self.depth_paths[raw_index], self.depth_scale, size)
+        return rgb, depth, self.camera, self.poses[raw_index], None
+
+    @property
+    def gt_mesh_path(self) -> Path | None:
+        for candidate in (self.root / "mesh.ply", self.root.parent / f"{self.root.name}_mesh.ply"):
+            if candidate.is_file():
+                return candidate
+        return None

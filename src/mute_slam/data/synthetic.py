@@ -1,0 +1,51 @@
+"""The embedded default data: a synthetic sequence generated on first use and cached on disk."""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+from typing import Literal
+
+from mute_slam.data.replica import ReplicaDataset
+from mute_slam.synthetic.sequence import SequenceSpec, write_sequence
+
+
+def synthetic_cache_dir() -> Path:
+    return Path(os.environ.get("MUTE_SLAM_CACHE", Path.home() / ".cache" / "mute_slam")) / "synthetic"
+
+
+class SyntheticDataset(ReplicaDataset):
+    """A procedural scene (``room`` or ``apartment``) with exact ground truth, needing no download.
+
+    The sequence is rendered once into ``cache_dir`` (Replica layout, see :func:`write_sequence`) and read
+    back like any Replica sequence, so SLAM sees exactly what ``mute-slam synth`` writes.
+
+    Args:
+        scene: ``room`` (one room) or ``apartment`` (three rooms, needs several sub-maps).
+        frames: frames to render.
+        width, height: image size.
+        seed: scene, trajectory and noise seed.
+        noise: apply the RGB-D sensor model.
+        cache_dir: where sequences are cached (default ``$MUTE_SLAM_CACHE/synthetic`` or
+            ``~/.cache/mute_slam/synthetic``).
+        stride: keep every ``stride``-th frame.
+        max_frames: stop after this many frames.
+    """
+
+    def __init__(
+        self,
+        scene: Literal["room", "apartment"] = "room",
+        frames: int = 300,
+        width: int = 640,
+        height: int = 480,
+        seed: int = 0,
+        noise: bool = True,
+        cache_dir: str | Path | None = None,
+        stride: int = 1,
+        max_frames: int | None = None,
+    ) -> None:
+        self.spec = SequenceSpec(scene, frames, width, height, seed, noise)
+        folder = Path(cache_dir or synthetic_cache_dir()) / self.spec.key()
+        if not (folder / "sequence.json").is_file():
+            write_sequence(self.spec, folder, overwrite=True)
+        super().__init__(folder, stride=stride, max_frames=max_frames)

@@ -1,0 +1,102 @@
+"""Writing a synthetic sequence to disk in the Replica (NICE-SLAM) layout, atomically."""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import tempfile
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import torch
+
+from mute_slam.structures import Camera
+from mute_slam.synthetic.render import DEFAULT_CAMERA, render_frame
+from mute_slam.synthetic.scene import build_scene
+from mute_slam.synthetic.sensor import SensorModel
+from mute_slam.synthetic.trajectory import camera_path
+
+DEPTH_SCALE = 6553.5  # Replica's: uint16 / 6553.5 = metres, so at most 10 m
+JPEG_QUALITY = 95
+
+
+@dataclass(frozen=True)
+class SequenceSpec:
+    """Everything that determines a synthetic sequence (same spec, same bytes).
+
+    Args:
+        scene: ``room`` or ``apartment``.
+        frames: number of frames.
+        width, height: image size; intrinsics are the 640x480 default scaled to it.
+        seed: scene layout, trajectory wobble and sensor noise.
+        noise: apply the sensor model (depth noise and holes, colour noise).
+    """
+
+    scene: str = "room"
+    frames: int = 300
+    width: int = 640
+    height: int = 480
+    seed: int = 0
+    noise: bool = True
+
+    @property
+    def camera(self) -> Camera:
+        return DEFAULT_CAMERA.scaled(self.width, self.height)
+
+    def key(self) -> str:
+        return f"{self.scene}-f{self.frames}-{self.width}x{self.height}-s{self.seed}-{'noisy' if self.noise else 'exact'}"
+
+
+def render_sequence(spec: SequenceSpec):
+    """Yield (index, rgb (H, W, 3), depth (H, W), pose (4, 4)) of every frame; also returns nothing else."""
+    scene = build_scene(spec.scene, spec.seed)
+    poses = camera_path(scene, spec.frames, spec.seed)
+    sensor = SensorModel() if spec.noise else None
+    for i, pose in enumerate(poses):
+        generator = torch.Generator().manual_seed(spec.seed * 1_000_003 + i)
+        rgb, depth = render_frame(scene, torch.from_numpy(pose), spec.camera, sensor, generator)
+        yield i, rgb, depth, pose
+
+
+def write_sequence(spec: SequenceSpec, out: str | Path, overwrite: bool = False) -> Path:
+    """Write ``spec`` to ``out`` in the Replica layout and return ``out``.
+
+    Layout: ``results/frame%06d.jpg``, ``results/depth%06d.png`` (uint16, scale 6553.5), ``traj.txt`` (one
+    row-major 4x4 camera-to-world per line), ``mesh.ply`` (ground truth), ``cam_params.json`` and
+    ``sequence.json`` (the spec). Everything goes to a temporary sibling folder first and is renamed into
+    place, so an interrupted run leaves nothing half-written under ``out``.
+    """
+    import cv2
+
+    out = Path(out)
+    if out.exists() and any(out.iterdir()) and not overwrite:
+        raise FileExistsError(f"{out} exists and is not empty (pass --overwrite to replace it)")
+    out.parent.mkdir(parents=True, exist_ok=True)
+    tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.", dir=out.parent))
+    try:
+        results = tmp / "results"
+        results.mkdir()
+        rows = []
+        for i, rgb, depth, pose in render_sequence(spec):
+            bgr = (rgb.numpy()[..., ::-1] * 255 + 0.5).astype(np.uint8)
+            cv2.imwrite(str(results / f"frame{i:06d}.jpg"), bgr, [cv2.IMWRITE_JPEG_QUALITY, JPEG_QUALITY])
+            raw = np.round(depth.numpy().astype(np.float64) * DEPTH_SCALE)
+            raw[(raw > 65535) | (raw < 0)] = 0  # beyond 10 m the format cannot store it: invalid
+            cv2.imwrite(str(results / f"depth{i:06d}.png"), raw.astype(np.uint16))
+            rows.append(" ".join(f"{v:.10e}" for v in pose.reshape(-1)))
+        (tmp / "traj.txt").write_text("\n".join(rows) + "\n")
+        build_scene(spec.scene, spec.seed).mesh().export(tmp / "mesh.ply")
+        cam = spec.camera
+        params = {"camera": {"w": cam.width, "h": cam.height, "fx": cam.fx, "fy": cam.fy, "cx": cam.cx,
+                             "cy": cam.cy, "scale": DEPTH_SCALE}}
+        (tmp / "cam_params.json").write_text(json.dumps(params, indent=2) + "\n")
+        (tmp / "sequence.json").write_text(json.dumps(spec.__dict__, indent=2) + "\n")
+        if out.exists():
+            shutil.rmtree(out)
+        os.replace(tmp, out)
+    except BaseException:
+        shutil.rmtree(tmp, ignore_errors=True)
+        raise
+    return out
