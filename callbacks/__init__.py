@@ -4,6 +4,9 @@ Import core code as ``from mute_slam... import ...`` here, never ``import callba
 classes under another name would break isinstance checks.
 """
 
+from mute_slam.callbacks.keyframing import Keyframing
+from mute_slam.callbacks.progress import FrameProgressBar
 from mute_slam.callbacks.slam_callback import SLAMCallback
+from mute_slam.callbacks.submap_allocation import SubmapAllocation
 
-__all__ = ["SLAMCallback"]
+__all__ = ["FrameProgressBar", "Keyframing", "SLAMCallback", "SubmapAllocation"]

@@ -1,14 +1,63 @@
-"""The ``mute-slam`` command."""
+"""The ``mute-slam`` command: ``fit`` (LightningCLI), ``synth``, and component discovery."""
 
 from __future__ import annotations
 
 import argparse
 import sys
+import warnings
+from importlib.metadata import entry_points
 
 _COMMANDS = {
     "fit": "run MUTE-SLAM on a sequence (mute-slam fit --config configs/<data set>.yaml)",
     "synth": "write a synthetic RGB-D sequence with ground truth in the Replica layout",
 }
+ENTRY_POINT_GROUP = "mute_slam.components"
+
+
+def load_plugins() -> list[str]:
+    """Import every module advertised in the ``mute_slam.components`` entry-point group, so their
+    components can be named by short class name; a broken one gives one warning and is skipped."""
+    loaded = []
+    for entry in entry_points(group=ENTRY_POINT_GROUP):
+        try:
+            entry.load()
+            loaded.append(entry.name)
+        except Exception as error:  # noqa: BLE001 - a broken plugin must not stop the run
+            warnings.warn(f"mute-slam: cannot load plugin {entry.name!r} ({entry.value}): {error}", stacklevel=2)
+    return loaded
+
+
+def run_fit(argv: list[str]) -> int:
+    from lightning.pytorch.cli import LightningCLI
+
+    import mute_slam.components  # noqa: F401 - short class names in YAML resolve to imported classes
+    from mute_slam.callbacks import Keyframing, SubmapAllocation
+    from mute_slam.data import FrameDataModule
+    from mute_slam.system import MuteSLAM
+
+    class MuteSLAMCLI(LightningCLI):
+        def add_arguments_to_parser(self, parser) -> None:
+            parser.add_lightning_class_args(SubmapAllocation, "submaps")
+            parser.add_lightning_class_args(Keyframing, "keyframes")
+
+        def after_fit(self) -> None:
+            metrics = getattr(self.model, "run_metrics", {})
+            if "ate_rmse_m" in metrics:
+                print(f"ATE RMSE: {metrics['ate_rmse_m'] * 100:.2f} cm over {metrics['frames']} frames")
+            print(f"sub-maps: {metrics.get('submaps')}, seconds per frame: {metrics.get('seconds_per_frame') or 0:.2f}")
+            print(f"run folder: {self.trainer.log_dir}")
+
+    load_plugins()
+    MuteSLAMCLI(
+        MuteSLAM,
+        FrameDataModule,
+        subclass_mode_data=True,
+        auto_configure_optimizers=False,
+        save_config_kwargs={"overwrite": True},
+        parser_kwargs={"parser_mode": "omegaconf"},
+        args=["fit", *argv],
+    )
+    return 0
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -25,16 +74,14 @@ def _parser() -> argparse.ArgumentParser:
 def main(argv: list[str] | None = None) -> int:
     """Entry point of the console script."""
     argv = list(sys.argv[1:] if argv is None else argv)
-    parser = _parser()
     if not argv or argv[0] not in _COMMANDS:
-        parser.parse_args(argv or ["--help"])
+        _parser().parse_args(argv or ["--help"])
         return 0
     if argv[0] == "synth":
         from mute_slam.synthetic.command import main as synth
 
         return synth(argv[1:])
-    print(f"mute-slam {argv[0]}: not built yet (the SLAM loop lands with its own issue)", file=sys.stderr)
-    return 2
+    return run_fit(argv[1:])
 
 
 if __name__ == "__main__":

@@ -108,3 +108,8 @@ class Frame:
             raise ValueError(f"frame {self.index}: pose must be 4x4, got {tuple(self.pose.shape)}")
         if self.timestamp is None:
             self.timestamp = float(self.index)
+
+    def to(self, device) -> Frame:
+        """The same frame with its tensors on ``device``."""
+        pose = None if self.pose is None else self.pose.to(device)
+        return Frame(self.index, self.rgb.to(device), self.depth.to(device), self.camera, pose, self.timestamp)

@@ -63,7 +63,7 @@ class FreeSpaceLoss(Loss):
             (z < d - delta) as the reference code does.
     """
 
-    def __init__(self, weight: float = 5.0, region: Literal["both", "front"] = "both") -> None:
+    def __init__(self, weight: float = 5.0, region: Literal["both", "front"] = "front") -> None:
         super().__init__()
         if region not in ("both", "front"):
             raise ValueError(f"free-space region must be 'both' or 'front', got {region!r}")

@@ -1,0 +1,73 @@
+"""Sub-map allocation (paper, Multi-map Scene Representation): an always-on, state-changing callback.
+
+The SLAM loop calls :meth:`SubmapAllocation.allocate` right after tracking, every frame.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import torch
+
+from mute_slam.callbacks.slam_callback import SLAMCallback
+from mute_slam.geometry import backproject
+from mute_slam.keyframes import valid_pixels
+from mute_slam.structures import Frame
+
+
+class SubmapAllocation(SLAMCallback):
+    """Adds a sub-map when too much of the current view lies outside every existing one.
+
+    After tracking, ``samples`` valid depth pixels are back-projected with the estimated pose; points
+    whose squared distance to their centroid exceeds ``outlier_factor`` times the mean are dropped as
+    outliers, and the camera centre is added. If the fraction of points outside every sub-map exceeds
+    ``threshold`` (P), a sub-map is created whose box is the out-of-bounds points and the camera position
+    expanded by ``expand`` (l) metres on every side. The first frame creates the first sub-map.
+
+    Args:
+        threshold: P (paper: 0.2 for Replica, 0.25 for the other data sets).
+        expand: l in metres (paper: 1 Replica, 1.5 ScanNet, 2.5 Apartment, 3 TUM).
+        samples: points sampled per frame.
+        outlier_factor: outlier cut on squared distance to the centroid, in multiples of its mean.
+    """
+
+    def __init__(self, threshold: float = 0.25, expand: float = 1.5, samples: int = 1000,
+                 outlier_factor: float = 10.0) -> None:
+        if not 0 <= threshold < 1:
+            raise ValueError(f"submaps.threshold must be in [0, 1), got {threshold}")
+        if expand <= 0 or samples < 1 or outlier_factor <= 0:
+            raise ValueError(f"invalid submaps options: expand={expand}, samples={samples}, "
+                             f"outlier_factor={outlier_factor}")
+        self.threshold, self.expand, self.samples, self.outlier_factor = threshold, expand, samples, outlier_factor
+        self.last_outside_fraction = float("nan")
+
+    def points(self, frame: Frame, pose: torch.Tensor, generator: torch.Generator) -> torch.Tensor:
+        """Inlier world points of the frame plus the camera centre, (N + 1, 3)."""
+        uv = valid_pixels(frame)
+        if uv.shape[0] == 0:
+            return pose[:3, 3][None].clone()
+        uv = uv[torch.randint(0, uv.shape[0], (self.samples,), generator=generator)]
+        points = backproject(uv, frame.depth[uv[:, 1], uv[:, 0]], frame.camera, pose)
+        squared = ((points - points.mean(0)) ** 2).sum(-1)
+        points = points[squared < self.outlier_factor * squared.mean()]
+        return torch.cat([points, pose[:3, 3][None]])
+
+    def allocate(self, trainer: Any, pl_module: Any, frame: Frame) -> bool:
+        """Add a sub-map for ``frame`` if needed; returns whether one was added."""
+        points = self.points(frame, pl_module.trajectory.pose(frame.index), pl_module.generator)
+        multimap = pl_module.multimap
+        outside = points if len(multimap) == 0 else points[multimap.route(points) < 0]
+        self.last_outside_fraction = outside.shape[0] / points.shape[0]
+        if len(multimap) and self.last_outside_fraction <= self.threshold:
+            return False
+        camera = pl_module.trajectory.pose(frame.index)[:3, 3][None]
+        region = torch.cat([outside, camera])
+        bound = torch.stack([region.min(0).values - self.expand, region.max(0).values + self.expand])
+        pl_module.add_submap(bound)
+        return True
+
+    def state_dict(self) -> dict:
+        return {"last_outside_fraction": self.last_outside_fraction}
+
+    def load_state_dict(self, state_dict: dict) -> None:
+        self.last_outside_fraction = state_dict["last_outside_fraction"]

@@ -1,0 +1,33 @@
+# MUTE-SLAM on the embedded synthetic room (the default data; generated on first use, cached).
+# CPU budgets: tracking 10 x 1000 rays, mapping 10 x 2000 rays every 5 frames (the paper's Replica budgets).
+seed_everything: 0
+trainer:
+  accelerator: cpu
+  devices: 1
+  max_epochs: 1
+  num_sanity_val_steps: 0
+  enable_checkpointing: false
+  enable_model_summary: false
+  log_every_n_steps: 1
+  logger:
+    class_path: lightning.pytorch.loggers.TensorBoardLogger
+    init_args: {save_dir: runs, name: synthetic}
+  callbacks:
+    - class_path: mute_slam.callbacks.FrameProgressBar
+model:
+  encoder:
+    class_path: mute_slam.components.TriPlaneHashEncoder
+    init_args: {n_levels: 16, base_resolution: 16, features_per_level: 2, resolution_factor: 50.0}
+  renderer:
+    class_path: mute_slam.components.TSDFRenderer
+    # beta starts at 25, not the reference code's 10: at CPU iteration budgets beta 10 leaves a 2 cm
+    # rendered-depth bias (measured on the synthetic room) that tracking inherits.
+    init_args: {n_stratified: 32, n_surface: 8, truncation: 0.06, beta: 25.0}
+  tracking: {iters: 10, rays: 1000}
+  mapping: {every: 5, iters: 10, rays: 2000, window: 20, first_iters: 100}
+  bundle_adjustment: {enabled: true, every: 20, keyframes: 40, iters: 10, rays: 4000}
+submaps: {threshold: 0.25, expand: 1.5}
+keyframes: {every: 5}
+data:
+  class_path: mute_slam.data.SyntheticDataModule
+  init_args: {scene: room, frames: 300, width: 320, height: 240, seed: 0, noise: true}

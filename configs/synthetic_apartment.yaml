@@ -1,0 +1,27 @@
+# MUTE-SLAM on the synthetic three-room apartment (about 9.5 x 8 m: needs several sub-maps).
+seed_everything: 0
+trainer:
+  accelerator: cpu
+  devices: 1
+  max_epochs: 1
+  num_sanity_val_steps: 0
+  enable_checkpointing: false
+  enable_model_summary: false
+  log_every_n_steps: 1
+  logger:
+    class_path: lightning.pytorch.loggers.TensorBoardLogger
+    init_args: {save_dir: runs, name: synthetic_apartment}
+  callbacks:
+    - class_path: mute_slam.callbacks.FrameProgressBar
+model:
+  renderer:
+    class_path: mute_slam.components.TSDFRenderer
+    init_args: {n_stratified: 32, n_surface: 12, truncation: 0.06, beta: 25.0}
+  tracking: {iters: 10, rays: 1000}
+  mapping: {every: 5, iters: 10, rays: 2000, window: 10, first_iters: 100}
+  bundle_adjustment: {enabled: true, every: 20, keyframes: 40, iters: 10, rays: 4000}
+submaps: {threshold: 0.25, expand: 1.0}
+keyframes: {every: 10}
+data:
+  class_path: mute_slam.data.SyntheticDataModule
+  init_args: {scene: apartment, frames: 650, width: 320, height: 240, seed: 0, noise: true}

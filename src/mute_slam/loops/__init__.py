@@ -1,0 +1,11 @@
+"""The SLAM loop and its three phase loops (tracking, mapping, bundle adjustment)."""
+
+from mute_slam.loops.base import Loop, Progress
+from mute_slam.loops.bundle_adjustment_loop import BundleAdjustmentLoop
+from mute_slam.loops.config import BundleAdjustmentConfig, MappingConfig, TrackingConfig
+from mute_slam.loops.mapping_loop import MappingLoop
+from mute_slam.loops.slam_loop import SLAMLoop
+from mute_slam.loops.tracking_loop import TrackingLoop
+
+__all__ = ["BundleAdjustmentConfig", "BundleAdjustmentLoop", "Loop", "MappingConfig", "MappingLoop", "Progress",
+           "SLAMLoop", "TrackingConfig", "TrackingLoop"]

@@ -1,0 +1,81 @@
+"""Hyper-parameters of the three SLAM phases (names and defaults after the paper and its reference code)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+
+@dataclass
+class TrackingConfig:
+    """Tracking (every frame).
+
+    Args:
+        iters: optimisation iterations per frame.
+        rays: N_cam, pixels sampled per iteration.
+        lr_rotation: Adam learning rate of the quaternion.
+        lr_translation: Adam learning rate of the translation (m).
+        border: pixels this close to the image edge are never sampled.
+        constant_velocity: start from the paper's constant-velocity pose (else the previous pose).
+        lr_decay: the learning rates decay exponentially to this fraction by the last iteration (1 = off).
+    """
+
+    iters: int = 10
+    rays: int = 1000
+    lr_rotation: float = 5e-3
+    lr_translation: float = 1e-2
+    lr_decay: float = 0.1
+    border: int = 20
+    constant_velocity: bool = True
+
+
+@dataclass
+class MappingConfig:
+    """Mapping (every ``every`` frames, and when a sub-map was created).
+
+    Args:
+        every: K, map every K-th frame.
+        iters: iterations per mapping run.
+        rays: N_map, rays per iteration over the whole window.
+        window: M, co-visible keyframes joining the current frame.
+        first_iters: iterations of the first frame's initialisation.
+        first_lr_factor: learning-rate multiplier during the initialisation.
+        lr_decoder: Adam learning rate of the decoders (and beta).
+        lr_tables: Adam learning rate of the hash tables.
+        lr_pose: Adam learning rate of the window's poses.
+        optimise_poses: jointly refine the window's poses (the oldest window frame stays fixed).
+        current_frame_share: fraction of the rays drawn from the current frame (the rest split over the
+            keyframes); the paper leaves the split open, and an even split starves newly seen regions.
+    """
+
+    every: int = 5
+    iters: int = 10
+    rays: int = 2000
+    window: int = 20
+    first_iters: int = 100
+    first_lr_factor: float = 5.0
+    lr_decoder: float = 1e-3
+    lr_tables: float = 5e-3
+    lr_pose: float = 1e-3
+    optimise_poses: bool = True
+    current_frame_share: float = 0.5
+
+
+@dataclass
+class BundleAdjustmentConfig:
+    """Global bundle adjustment (every ``every`` frames once ``min_keyframes`` exist).
+
+    Args:
+        enabled: run global BA at all (the "w/o global BA" ablation turns it off).
+        every: run every this many frames (paper: 20).
+        min_keyframes: keyframes needed before the first BA.
+        keyframes: G, keyframes sampled from the whole database.
+        iters: iterations per BA.
+        rays: rays per iteration over all sampled keyframes.
+    """
+
+    enabled: bool = True
+    every: int = 20
+    min_keyframes: int = 8
+    keyframes: int = 40
+    iters: int = 10
+    rays: int = 4000

@@ -1,0 +1,96 @@
+"""Joint optimisation of the map, decoders and a window of frame poses: what mapping and global bundle
+adjustment share (paper, Mapping and Bundle Adjustment)."""
+
+from __future__ import annotations
+
+import torch
+
+from mute_slam.geometry import params_to_pose, pixel_rays, pose_to_params
+from mute_slam.keyframes import Keyframe, valid_pixels
+from mute_slam.loops.base import Loop
+from mute_slam.runtime import make_adam
+from mute_slam.structures import Frame
+
+
+class FramePixels:
+    """The current frame as a ray source with the same ``sample`` interface as a keyframe."""
+
+    def __init__(self, frame: Frame) -> None:
+        self.index, self.camera, self.frame = frame.index, frame.camera, frame
+        self.uv = valid_pixels(frame)
+
+    def sample(self, count: int, generator: torch.Generator | None = None):
+        uv = self.uv[torch.randint(0, self.uv.shape[0], (count,), generator=generator)]
+        return uv, self.frame.rgb[uv[:, 1], uv[:, 0]], self.frame.depth[uv[:, 1], uv[:, 0]]
+
+
+class JointOptimisationLoop(Loop):
+    """Each advance draws ``rays // len(window)`` rays from every window frame at its current pose,
+    drops rays whose far bound lies outside every sub-map, and steps the map optimiser and the pose
+    optimiser on the mapping losses. The first window frame's pose stays fixed (it anchors the gauge)."""
+
+    def __init__(self) -> None:
+        super().__init__()
+        self.system = None
+        self.window: list[FramePixels | Keyframe] = []
+        self.iters, self.rays, self.optimise_poses, self.lr_pose, self.lr_factor = 0, 0, False, 0.0, 1.0
+        self.last_loss = float("nan")
+
+    def configure(self, system, window, iters: int, rays: int, optimise_poses: bool, lr_pose: float,
+                  lr_factor: float = 1.0, last_share: float | None = None) -> None:
+        """``last_share``: fraction of the rays drawn from the last window entry (the current frame);
+        None splits the rays evenly."""
+        self.system, self.window, self.iters, self.rays = system, window, iters, rays
+        self.last_share = last_share
+        self.optimise_poses, self.lr_pose, self.lr_factor = optimise_poses, lr_pose, lr_factor
+
+    @property
+    def done(self) -> bool:
+        return self.iteration >= self.iters
+
+    def reset(self) -> None:
+        super().reset()
+        poses = [self.system.trajectory.pose(source.index) for source in self.window]
+        self.fixed = [k == 0 or not self.optimise_poses or source.index == 0 for k, source in enumerate(self.window)]
+        self.params = [None if fixed else [p.requires_grad_() for p in pose_to_params(pose)]
+                       for pose, fixed in zip(poses, self.fixed)]
+        self.poses = poses
+        free = [p for pair in self.params if pair for p in pair]
+        self.pose_optimizer = make_adam(free, lr=self.lr_pose) if free else None
+        self.system.scale_map_lr(self.lr_factor)
+        self.losses: list[float] = []
+
+    def _window_pose(self, k: int) -> torch.Tensor:
+        return self.poses[k] if self.params[k] is None else params_to_pose(*self.params[k])
+
+    def advance(self) -> None:
+        system = self.system
+        counts = [max(1, self.rays // len(self.window))] * len(self.window)
+        if self.last_share is not None and len(self.window) > 1:
+            last = int(self.rays * self.last_share)
+            counts = [max(1, (self.rays - last) // (len(self.window) - 1))] * (len(self.window) - 1) + [last]
+        origins, directions, rgbs, depths = [], [], [], []
+        for k, source in enumerate(self.window):
+            uv, rgb, depth = source.sample(counts[k], system.generator)
+            o, d = pixel_rays(uv, source.camera, self._window_pose(k))
+            origins.append(o), directions.append(d), rgbs.append(rgb), depths.append(depth)
+        loss = system.objective(system.mapping_losses, torch.cat(origins), torch.cat(directions),
+                                torch.cat(rgbs), torch.cat(depths))
+        if loss is None:
+            return
+        self.losses.append(float(loss.detach()))
+        system.zero_map_grad()
+        if self.pose_optimizer:
+            self.pose_optimizer.zero_grad(set_to_none=True)
+        system.backward_loss(loss)
+        system.map_step()
+        if self.pose_optimizer:
+            self.pose_optimizer.step()
+
+    def on_run_end(self) -> None:
+        self.system.scale_map_lr(1.0 / self.lr_factor)
+        with torch.no_grad():
+            for k, source in enumerate(self.window):
+                if self.params[k] is not None:
+                    self.system.trajectory.update(source.index, self._window_pose(k).detach())
+        self.last_loss = self.losses[-1] if self.losses else float("nan")

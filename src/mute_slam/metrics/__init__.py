@@ -1,0 +1,5 @@
+"""Evaluation metrics as the field computes them."""
+
+from mute_slam.metrics.ate import AlignedError, absolute_trajectory_error, align_trajectories
+
+__all__ = ["AlignedError", "absolute_trajectory_error", "align_trajectories"]
