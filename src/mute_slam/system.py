@@ -215,9 +215,6 @@ class MuteSLAM(L.LightningModule):
         self.step(batch)
         self.log("submaps", float(len(self.multimap)), prog_bar=True, batch_size=1)
 
-    def transfer_batch_to_device(self, batch, device, dataloader_idx):
-        return batch.to(device) if isinstance(batch, Frame) else batch
-
     def on_train_end(self) -> None:
         from mute_slam.run_outputs import write_run_outputs
 

@@ -53,6 +53,10 @@ class FrameDataModule(L.LightningDataModule):
             self._dataset = self.make_dataset()
         return self._dataset
 
+    def transfer_batch_to_device(self, batch, device, dataloader_idx):
+        # Lightning's generic mover rejects frozen dataclasses (the Camera); frames move themselves.
+        return batch.to(device)
+
     def train_dataloader(self) -> FrameStream:
         if self._stream is None:
             self._stream = FrameStream(self.dataset)
