@@ -30,4 +30,4 @@ submaps: {threshold: 0.25, expand: 1.5}
 keyframes: {every: 5}
 data:
   class_path: mute_slam.data.SyntheticDataModule
-  init_args: {scene: room, frames: 300, width: 320, height: 240, seed: 0, noise: true}
+  init_args: {scene: room, frames: 200, width: 320, height: 240, seed: 0, noise: true}

@@ -18,11 +18,11 @@ def test_example_plugin_encoder_runs_fit_by_short_name(tmp_path):
          str(site), str(REPO / "examples" / "mute_slam_fourier_encoder")],
         check=True, capture_output=True,
     )
-    env = dict(os.environ, PYTHONPATH=str(site), MUTE_SLAM_CACHE=str(tmp_path / "cache"))
+    env = dict(os.environ, PYTHONPATH=str(site))
     run = subprocess.run(
         [sys.executable, "-m", "mute_slam.cli", "fit", "--config", str(REPO / "configs" / "synthetic.yaml"),
          "--model.encoder.class_path", "FourierEncoder", "--model.encoder.init_args.n_frequencies", "4",
-         "--data.frames", "3", "--data.width", "48", "--data.height", "36",
+         "--data.frames", "3", "--data.width", "48", "--data.height", "36", "--data.root", str(tmp_path / "cache"),
          "--model.mapping.first_iters", "2", "--model.tracking.iters", "1",
          "--trainer.logger.init_args.save_dir", str(tmp_path / "runs")],
         env=env, capture_output=True, text=True, cwd=tmp_path,
@@ -38,7 +38,7 @@ def test_example_plugin_encoder_runs_fit_by_short_name(tmp_path):
 def test_not_an_encoder_is_rejected_with_a_clear_message(tmp_path):
     run = subprocess.run(
         [sys.executable, "-m", "mute_slam.cli", "fit", "--config", str(REPO / "configs" / "synthetic.yaml"),
-         "--model.encoder.class_path", "torch.nn.Linear", "--data.frames", "2"],
-        capture_output=True, text=True, cwd=tmp_path, env=dict(os.environ, MUTE_SLAM_CACHE=str(tmp_path)),
+         "--model.encoder.class_path", "torch.nn.Linear", "--data.frames", "2", "--data.root", str(tmp_path)],
+        capture_output=True, text=True, cwd=tmp_path,
     )
     assert run.returncode != 0 and "Encoder" in run.stderr

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import json
-import os
 import subprocess
 import sys
 
@@ -17,9 +16,9 @@ from mute_slam.trajectory_io import read_tum
 def test_fit_tracks_a_short_synthetic_sequence(tmp_path):
     run = subprocess.run(
         [sys.executable, "-m", "mute_slam.cli", "fit", "--config", str(REPO / "configs" / "synthetic.yaml"),
-         "--data.max_frames", "12", "--model.mapping.first_iters", "60",
+         "--data.max_frames", "12", "--data.root", str(tmp_path / "cache"), "--model.mapping.first_iters", "60",
          "--trainer.logger.init_args.save_dir", str(tmp_path / "runs")],
-        capture_output=True, text=True, cwd=tmp_path, env=dict(os.environ, MUTE_SLAM_CACHE=str(tmp_path / "cache")),
+        capture_output=True, text=True, cwd=tmp_path,
     )
     assert run.returncode == 0, run.stderr[-3000:]
     last = run.stdout.strip().splitlines()[-1]
