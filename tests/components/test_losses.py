@@ -43,7 +43,7 @@ def test_free_space_loss_both_sides_and_front_only():
     # Ray 0: z=0.5 (front, s=0.8) and z=1.5 (behind, s=-1); ray 1: z=1.0 (front, s=1) and z=2.3 (behind, s=0.4).
     both = ((0.8 - 1) ** 2 + (-1 - 1) ** 2) / 2 / 2 + ((1 - 1) ** 2 + (0.4 - 1) ** 2) / 2 / 2
     front = ((0.8 - 1) ** 2 + 0.0) / 2
-    assert float(FreeSpaceLoss(weight=1.0)(_output(), RGB, DEPTH)) == pytest.approx(both)
+    assert float(FreeSpaceLoss(weight=1.0, region="both")(_output(), RGB, DEPTH)) == pytest.approx(both)
     assert float(FreeSpaceLoss(weight=1.0, region="front")(_output(), RGB, DEPTH)) == pytest.approx(front)
 
 
