@@ -53,6 +53,10 @@ class FrameDataModule(L.LightningDataModule):
             self._dataset = self.make_dataset()
         return self._dataset
 
+    def setup(self, stage: str | None = None) -> None:
+        # Build (and for synthetic data, render) the sequence before the first frame's clock starts.
+        _ = self.dataset
+
     def transfer_batch_to_device(self, batch, device, dataloader_idx):
         # Lightning's generic mover rejects frozen dataclasses (the Camera); frames move themselves.
         return batch.to(device)
