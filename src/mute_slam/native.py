@@ -25,9 +25,13 @@ def build_name(source: Path) -> str:
     return f"mute_slam_{source.stem}_{digest}"
 
 
+def cache_root() -> Path:
+    """mute-slam's cache folder: ``$MUTE_SLAM_CACHE`` or ``~/.cache/mute_slam`` (kernels, synthetic data)."""
+    return Path(os.environ.get("MUTE_SLAM_CACHE", Path.home() / ".cache" / "mute_slam"))
+
+
 def cache_dir(source: Path) -> Path:
-    root = Path(os.environ.get("MUTE_SLAM_CACHE", Path.home() / ".cache" / "mute_slam"))
-    return root / "kernels" / build_name(source)
+    return cache_root() / "kernels" / build_name(source)
 
 
 def load_extension(source: Path) -> ModuleType | None:

@@ -2,16 +2,16 @@
 
 from __future__ import annotations
 
-import os
 from pathlib import Path
 from typing import Literal
 
 from mute_slam.data.replica import ReplicaDataset
+from mute_slam.native import cache_root
 from mute_slam.synthetic.sequence import SequenceSpec, write_sequence
 
 
 def synthetic_cache_dir() -> Path:
-    return Path(os.environ.get("MUTE_SLAM_CACHE", Path.home() / ".cache" / "mute_slam")) / "synthetic"
+    return cache_root() / "synthetic"
 
 
 class SyntheticDataset(ReplicaDataset):
