@@ -77,11 +77,17 @@ def main(argv: list[str] | None = None) -> int:
     if not argv or argv[0] not in _COMMANDS:
         _parser().parse_args(argv or ["--help"])
         return 0
-    if argv[0] == "synth":
-        from mute_slam.synthetic.command import main as synth
+    from mute_slam.errors import DataError
 
-        return synth(argv[1:])
-    return run_fit(argv[1:])
+    try:
+        if argv[0] == "synth":
+            from mute_slam.synthetic.command import main as synth
+
+            return synth(argv[1:])
+        return run_fit(argv[1:])
+    except DataError as error:  # bad input: one line naming the file or option, no traceback
+        print(f"mute-slam {argv[0]}: error: {error}", file=sys.stderr)
+        return 2
 
 
 if __name__ == "__main__":

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import numpy as np
 import torch
 
 
@@ -66,6 +67,16 @@ class Camera:
         """The same camera at another resolution (pixel-centre convention preserved)."""
         sx, sy = width / self.width, height / self.height
         return Camera(width, height, self.fx * sx, self.fy * sy, (self.cx + 0.5) * sx - 0.5, (self.cy + 0.5) * sy - 0.5)
+
+    def cropped(self, edge: int) -> Camera:
+        """The camera of the image with ``edge`` pixels cut from every border."""
+        if 2 * edge >= min(self.width, self.height):
+            raise ValueError(f"crop edge {edge} leaves nothing of a {self.width}x{self.height} image")
+        return Camera(self.width - 2 * edge, self.height - 2 * edge, self.fx, self.fy, self.cx - edge, self.cy - edge)
+
+    def matrix(self) -> np.ndarray:
+        """(3, 3) float64 intrinsic matrix K (for OpenCV)."""
+        return np.array([[self.fx, 0.0, self.cx], [0.0, self.fy, self.cy], [0.0, 0.0, 1.0]])
 
     def as_tensor(self) -> torch.Tensor:
         """(4,) float32 ``[fx, fy, cx, cy]``."""

@@ -8,6 +8,7 @@ import numpy as np
 import torch
 
 from mute_slam.atomic import atomic_write_text
+from mute_slam.errors import DataError
 from mute_slam.geometry import matrix_to_quaternion, params_to_pose
 
 
@@ -25,6 +26,8 @@ def write_tum(path: str | Path, timestamps, poses) -> None:
 def read_tum(path: str | Path) -> tuple[np.ndarray, np.ndarray]:
     """(timestamps (N,), camera-to-world poses (N, 4, 4)) of a TUM-format file."""
     path = Path(path)
+    if not path.is_file():
+        raise DataError(f"trajectory file not found: {path}")
     rows = []
     for number, line in enumerate(path.read_text().splitlines(), 1):
         line = line.strip()
@@ -32,10 +35,13 @@ def read_tum(path: str | Path) -> tuple[np.ndarray, np.ndarray]:
             continue
         values = line.replace(",", " ").split()
         if len(values) != 8:
-            raise ValueError(f"{path}:{number}: expected 8 values (timestamp tx ty tz qx qy qz qw), got {len(values)}")
-        rows.append([float(v) for v in values])
+            raise DataError(f"{path}:{number}: expected 8 values (timestamp tx ty tz qx qy qz qw), got {len(values)}")
+        try:
+            rows.append([float(v) for v in values])
+        except ValueError:
+            raise DataError(f"{path}:{number}: not numeric: {line}") from None
     if not rows:
-        raise ValueError(f"{path}: no poses")
+        raise DataError(f"{path}: no poses")
     data = np.asarray(rows)
     q = torch.tensor(data[:, [7, 4, 5, 6]])  # to w, x, y, z
     poses = params_to_pose(q.double(), torch.tensor(data[:, 1:4]).double()).numpy()

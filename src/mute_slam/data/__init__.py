@@ -1,9 +1,28 @@
 """Data-set readers; every one yields :class:`mute_slam.structures.Frame`."""
 
-from mute_slam.data.base import DataError, FrameDataset
-from mute_slam.data.datamodule import FrameDataModule, FrameStream, ReplicaDataModule, SyntheticDataModule
+from mute_slam.data.apartment import ApartmentDataset
+from mute_slam.data.base import FrameDataset
+from mute_slam.data.datamodule import FrameDataModule, FrameStream
+from mute_slam.data.folder import FolderDataset
+from mute_slam.data.modules import (
+    ApartmentDataModule,
+    FolderDataModule,
+    ReplicaDataModule,
+    ScanNetDataModule,
+    SevenScenesDataModule,
+    SyntheticDataModule,
+    TUMDataModule,
+)
 from mute_slam.data.replica import ReplicaDataset
+from mute_slam.data.scannet import ScanNetDataset
+from mute_slam.data.seven_scenes import SevenScenesDataset
 from mute_slam.data.synthetic import SyntheticDataset
+from mute_slam.data.tum import TUMDataset
+from mute_slam.errors import DataError, DataWarning
 
-__all__ = ["DataError", "FrameDataModule", "FrameDataset", "FrameStream", "ReplicaDataModule", "ReplicaDataset",
-           "SyntheticDataModule", "SyntheticDataset"]
+__all__ = [
+    "ApartmentDataModule", "ApartmentDataset", "DataError", "DataWarning", "FolderDataModule", "FolderDataset",
+    "FrameDataModule", "FrameDataset", "FrameStream", "ReplicaDataModule", "ReplicaDataset", "ScanNetDataModule",
+    "ScanNetDataset", "SevenScenesDataModule", "SevenScenesDataset", "SyntheticDataModule", "SyntheticDataset",
+    "TUMDataModule", "TUMDataset",
+]

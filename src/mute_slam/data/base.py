@@ -1,23 +1,27 @@
 """The base of every data-set reader: frames in order, with stride and length limits, one output type.
 
 A reader implements :meth:`FrameDataset.read` for one raw index; the base turns images into the library's
-conventions (colour float [0, 1] RGB, depth float metres with 0 invalid, pose camera-to-world OpenCV axes)
-and checks what it reads, so bad input fails with one line naming the file.
+conventions (colour float [0, 1] RGB, depth float metres with 0 invalid, pose camera-to-world OpenCV axes),
+applies the optional resize and edge crop, and checks what it reads, so bad input fails with one line
+naming the file.
 """
 
 from __future__ import annotations
 
+import re
+import warnings
 from pathlib import Path
 
 import numpy as np
 import torch
 from torch.utils.data import Dataset
 
+from mute_slam.errors import DataError, DataWarning
 from mute_slam.structures import Camera, Frame
 
-
-class DataError(ValueError):
-    """Bad input data: the message names the file or option and what is wrong."""
+# Raw units per metre of the common RGB-D formats, to name the likely one when a scale looks wrong.
+KNOWN_DEPTH_SCALES = (1000.0, 5000.0, 6553.5, 1.0)
+PLAUSIBLE_MEDIAN_DEPTH_M = (0.1, 20.0)
 
 
 def require_dir(path: Path, what: str) -> Path:
@@ -25,6 +29,23 @@ def require_dir(path: Path, what: str) -> Path:
     if not path.is_dir():
         raise DataError(f"{what} folder not found: {path}")
     return path
+
+
+def require_file(path: Path, what: str) -> Path:
+    path = Path(path)
+    if not path.is_file():
+        raise DataError(f"{what} not found: {path}")
+    return path
+
+
+def numeric_sorted(paths) -> list[Path]:
+    """Paths sorted by the first integer in their name (``10.png`` after ``9.png``)."""
+
+    def key(path: Path):
+        match = re.search(r"\d+", path.name)
+        return (int(match.group()) if match else -1, path.name)
+
+    return sorted(paths, key=key)
 
 
 def read_color(path: Path, size: tuple[int, int] | None = None) -> np.ndarray:
@@ -39,8 +60,18 @@ def read_color(path: Path, size: tuple[int, int] | None = None) -> np.ndarray:
     return cv2.cvtColor(image, cv2.COLOR_BGR2RGB)
 
 
-def read_depth(path: Path, scale: float, size: tuple[int, int] | None = None) -> np.ndarray:
-    """(H, W) float32 metres of a 16-bit depth PNG divided by ``scale`` (raw units per metre)."""
+def resize_color(rgb: np.ndarray, size: tuple[int, int]) -> np.ndarray:
+    """Colour resized (bilinear) to ``size`` = (width, height), e.g. ScanNet's 1296x968 to its depth's 640x480."""
+    import cv2
+
+    if (rgb.shape[1], rgb.shape[0]) == tuple(size):
+        return rgb
+    return cv2.resize(rgb, tuple(size), interpolation=cv2.INTER_LINEAR)
+
+
+def read_depth(path: Path, scale: float, size: tuple[int, int] | None = None, invalid: tuple[int, ...] = ()) -> np.ndarray:
+    """(H, W) float32 metres of a 16-bit depth PNG divided by ``scale`` (raw units per metre); raw values in
+    ``invalid`` (besides 0) become 0."""
     import cv2
 
     raw = cv2.imread(str(path), cv2.IMREAD_UNCHANGED)
@@ -50,7 +81,10 @@ def read_depth(path: Path, scale: float, size: tuple[int, int] | None = None) ->
         raise DataError(f"depth image {path} must be single-channel 16-bit, got {raw.dtype} with shape {raw.shape}")
     if size is not None and (raw.shape[1], raw.shape[0]) != tuple(size):
         raise DataError(f"depth image {path} is {raw.shape[1]}x{raw.shape[0]}, expected {size[0]}x{size[1]}")
-    return raw.astype(np.float32) / float(scale)
+    depth = raw.astype(np.float32) / float(scale)
+    for value in invalid:
+        depth[raw == value] = 0.0
+    return depth
 
 
 def check_pose(pose: np.ndarray, where: str) -> np.ndarray:
@@ -60,20 +94,94 @@ def check_pose(pose: np.ndarray, where: str) -> np.ndarray:
     return pose
 
 
+def read_matrix(path: Path, shape: tuple[int, int] = (4, 4)) -> np.ndarray:
+    """A whitespace-separated numeric matrix file of the given shape (a ScanNet or 7-Scenes pose, a K)."""
+    try:
+        values = np.loadtxt(path, dtype=np.float64, ndmin=2)
+    except (OSError, ValueError) as error:
+        raise DataError(f"{path}: not a numeric matrix ({error})") from None
+    if values.shape != shape:
+        raise DataError(f"{path}: expected a {shape[0]}x{shape[1]} matrix, got shape {values.shape}")
+    return values
+
+
+def read_pose_lines(path: Path, frames: int) -> np.ndarray:
+    """(frames, 4, 4) camera-to-world poses of a file with one row-major 4x4 per line (Replica ``traj.txt``)."""
+    require_file(path, "trajectory file")
+    rows = [line.split() for line in path.read_text().splitlines() if line.strip()]
+    for number, row in enumerate(rows, 1):
+        if len(row) != 16:
+            raise DataError(f"{path}:{number}: expected 16 numbers (a row-major 4x4 pose), got {len(row)}")
+    if len(rows) < frames:
+        raise DataError(f"{path}: {len(rows)} poses for {frames} frames")
+    try:
+        return np.asarray(rows[:frames], dtype=np.float64).reshape(-1, 4, 4)
+    except ValueError as error:
+        raise DataError(f"{path}: not numeric ({error})") from None
+
+
+def list_frames(color_dir: Path, depth_dir: Path, color_patterns: tuple[str, ...] = ("*.jpg", "*.png"),
+                depth_pattern: str = "*.png") -> tuple[list[Path], list[Path]]:
+    """Colour and depth files of a sequence in frame order (numeric), checked to pair up one to one."""
+    colors: list[Path] = []
+    for pattern in color_patterns:
+        colors = numeric_sorted(color_dir.glob(pattern))
+        if colors:
+            break
+    depths = numeric_sorted(depth_dir.glob(depth_pattern))
+    if not colors:
+        raise DataError(f"no colour frames ({' or '.join(color_patterns)}) in {color_dir}")
+    if len(colors) != len(depths):
+        where = color_dir if color_dir == depth_dir else f"{color_dir} and {depth_dir}"
+        raise DataError(f"{where}: {len(colors)} colour frames but {len(depths)} depth frames")
+    return colors, depths
+
+
+def image_size(path: Path) -> tuple[int, int]:
+    """(width, height) of an image file, read once to learn a sequence's resolution."""
+    import cv2
+
+    image = cv2.imread(str(path), cv2.IMREAD_UNCHANGED)
+    if image is None:
+        raise DataError(f"cannot read image {path} (missing, corrupt or not an image)")
+    return image.shape[1], image.shape[0]
+
+
+def likely_depth_scale(median_raw: float) -> float:
+    """The known depth scale that puts a raw median value closest to a room-sized 2 m."""
+    return min(KNOWN_DEPTH_SCALES, key=lambda s: abs(np.log(median_raw / s / 2.0)))
+
+
 class FrameDataset(Dataset):
     """Frames of one RGB-D sequence, in order.
+
+    Readers set ``root`` (for messages) and ``depth_scale`` (raw units per metre).
 
     Args:
         stride: keep every ``stride``-th frame.
         max_frames: stop after this many frames (after stride); None = all.
+        resize: ``[width, height]`` to resize every frame to (colour bilinear, depth nearest), as the peers'
+            TUM ``crop_size``; None = keep the size.
+        crop_edge: pixels cut from every border after resizing (peers: ScanNet 10, TUM 8).
     """
 
-    def __init__(self, stride: int = 1, max_frames: int | None = None) -> None:
+    root: Path
+    depth_scale: float
+
+    def __init__(self, stride: int = 1, max_frames: int | None = None,
+                 resize: tuple[int, int] | None = None, crop_edge: int = 0) -> None:
         if stride < 1:
             raise DataError(f"stride must be >= 1, got {stride}")
         if max_frames is not None and max_frames < 1:
             raise DataError(f"max_frames must be >= 1, got {max_frames}")
+        if resize is not None and (len(resize) != 2 or min(resize) < 1):
+            raise DataError(f"resize must be [width, height] with positive sizes, got {resize}")
+        if crop_edge < 0:
+            raise DataError(f"crop_edge must be >= 0, got {crop_edge}")
         self.stride, self.max_frames = stride, max_frames
+        self.resize = None if resize is None else (int(resize[0]), int(resize[1]))
+        self.crop_edge = int(crop_edge)
+        self._scale_checked = False
 
     # What a reader provides.
     def raw_length(self) -> int:
@@ -97,14 +205,49 @@ class FrameDataset(Dataset):
         if not 0 <= index < len(self):
             raise IndexError(f"frame {index} out of range (sequence has {len(self)})")
         rgb, depth, camera, pose, stamp = self.read(index * self.stride)
+        rgb, depth, camera = self._adjust(rgb, depth, camera)
+        if not self._scale_checked:
+            self._check_depth_scale(depth)
         pose_t = None
         if pose is not None and np.isfinite(pose).all():
             pose_t = torch.from_numpy(np.asarray(pose, dtype=np.float32))
         return Frame(
             index=index,
-            rgb=torch.from_numpy(rgb.astype(np.float32) / 255.0),
+            rgb=torch.from_numpy(np.ascontiguousarray(rgb, dtype=np.float32) / 255.0),
             depth=torch.from_numpy(np.ascontiguousarray(depth, dtype=np.float32)),
             camera=camera,
             pose=pose_t,
             timestamp=float(index) if stamp is None else float(stamp),
         )
+
+    def _adjust(self, rgb: np.ndarray, depth: np.ndarray, camera: Camera):
+        import cv2
+
+        if self.resize is not None and self.resize != (camera.width, camera.height):
+            rgb = cv2.resize(rgb, self.resize, interpolation=cv2.INTER_LINEAR)
+            depth = cv2.resize(depth, self.resize, interpolation=cv2.INTER_NEAREST)
+            camera = camera.scaled(*self.resize)
+        if self.crop_edge:
+            e = self.crop_edge
+            try:
+                camera = camera.cropped(e)
+            except ValueError as error:
+                raise DataError(f"crop_edge: {error}") from None
+            rgb, depth = rgb[e:-e, e:-e], depth[e:-e, e:-e]
+        return rgb, depth, camera
+
+    def _check_depth_scale(self, depth: np.ndarray) -> None:
+        self._scale_checked = True
+        valid = depth[depth > 0]
+        if valid.size == 0:
+            return
+        median = float(np.median(valid))
+        low, high = PLAUSIBLE_MEDIAN_DEPTH_M
+        if not low <= median <= high:
+            likely = likely_depth_scale(median * self.depth_scale)
+            warnings.warn(
+                f"{self.root}: median depth is {median:.3g} m with depth scale {self.depth_scale:g}, outside "
+                f"{low:g}-{high:g} m; the likely depth scale is {likely:g}",
+                DataWarning,
+                stacklevel=3,
+            )

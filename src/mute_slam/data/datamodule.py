@@ -2,14 +2,9 @@
 
 from __future__ import annotations
 
-from pathlib import Path
-from typing import Literal
-
 import lightning as L
 
 from mute_slam.data.base import FrameDataset
-from mute_slam.data.replica import REPLICA_DEPTH_SCALE, ReplicaDataset
-from mute_slam.data.synthetic import SyntheticDataset
 
 
 class FrameStream:
@@ -36,13 +31,20 @@ class FrameStream:
 
 
 class FrameDataModule(L.LightningDataModule):
-    """Base: subclasses build their :class:`FrameDataset` in :meth:`make_dataset`."""
+    """Base: subclasses build their :class:`FrameDataset` in :meth:`make_dataset`, passing it
+    :attr:`frame_options` (the options every data set takes)."""
 
-    def __init__(self, max_frames: int | None = None, stride: int = 1) -> None:
+    def __init__(self, max_frames: int | None = None, stride: int = 1, resize: tuple[int, int] | None = None,
+                 crop_edge: int = 0) -> None:
         super().__init__()
-        self.max_frames, self.stride = max_frames, stride
+        self.max_frames, self.stride, self.resize, self.crop_edge = max_frames, stride, resize, crop_edge
         self._dataset: FrameDataset | None = None
         self._stream: FrameStream | None = None
+
+    @property
+    def frame_options(self) -> dict:
+        return {"stride": self.stride, "max_frames": self.max_frames, "resize": self.resize,
+                "crop_edge": self.crop_edge}
 
     def make_dataset(self) -> FrameDataset:
         raise NotImplementedError
@@ -65,49 +67,3 @@ class FrameDataModule(L.LightningDataModule):
         if self._stream is None:
             self._stream = FrameStream(self.dataset)
         return self._stream
-
-
-class SyntheticDataModule(FrameDataModule):
-    """The embedded synthetic scenes (generated on first use, cached under ``root``).
-
-    Args:
-        scene: ``room`` or ``apartment``.
-        frames: frames to render.
-        width, height: image size.
-        seed: scene, trajectory and noise seed.
-        noise: sensor model on or off.
-        root: cache folder (default ``~/.cache/mute_slam/synthetic``).
-        max_frames: stop after this many frames.
-        stride: keep every ``stride``-th frame.
-    """
-
-    def __init__(self, scene: Literal["room", "apartment"] = "room", frames: int = 300, width: int = 320,
-                 height: int = 240, seed: int = 0, noise: bool = True, root: str | None = None,
-                 max_frames: int | None = None, stride: int = 1) -> None:
-        super().__init__(max_frames, stride)
-        self.scene, self.frames, self.width, self.height = scene, frames, width, height
-        self.seed, self.noise, self.root = seed, noise, root
-
-    def make_dataset(self) -> FrameDataset:
-        return SyntheticDataset(self.scene, self.frames, self.width, self.height, self.seed, self.noise,
-                                self.root, self.stride, self.max_frames)
-
-
-class ReplicaDataModule(FrameDataModule):
-    """A Replica sequence (NICE-SLAM layout) or a sequence written by ``mute-slam synth``.
-
-    Args:
-        root: the sequence folder (with ``results/`` and ``traj.txt``).
-        depth_scale: raw depth units per metre when no cam_params.json is found.
-        max_frames: stop after this many frames.
-        stride: keep every ``stride``-th frame.
-    """
-
-    def __init__(self, root: str = "data/Replica/room0", depth_scale: float = REPLICA_DEPTH_SCALE,
-                 max_frames: int | None = None, stride: int = 1) -> None:
-        super().__init__(max_frames, stride)
-        self.root, self.depth_scale = root, depth_scale
-
-    def make_dataset(self) -> FrameDataset:
-        return ReplicaDataset(Path(self.root), depth_scale=self.depth_scale, stride=self.stride,
-                              max_frames=self.max_frames)

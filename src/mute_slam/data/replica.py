@@ -7,7 +7,15 @@ from pathlib import Path
 
 import numpy as np
 
-from mute_slam.data.base import DataError, FrameDataset, check_pose, read_color, read_depth, require_dir
+from mute_slam.data.base import (
+    DataError,
+    FrameDataset,
+    list_frames,
+    read_color,
+    read_depth,
+    read_pose_lines,
+    require_dir,
+)
 from mute_slam.structures import Camera
 
 # The intrinsics of NICE-SLAM's Replica renders, used when no cam_params.json is found.
@@ -43,8 +51,7 @@ class ReplicaDataset(FrameDataset):
         root: the sequence folder.
         camera: intrinsics when no cam_params.json is found (default: NICE-SLAM's Replica camera).
         depth_scale: raw depth units per metre when no cam_params.json is found.
-        stride: keep every ``stride``-th frame.
-        max_frames: stop after this many frames.
+        stride, max_frames, resize, crop_edge: see :class:`FrameDataset`.
     """
 
     def __init__(
@@ -54,37 +61,16 @@ class ReplicaDataset(FrameDataset):
         depth_scale: float = REPLICA_DEPTH_SCALE,
         stride: int = 1,
         max_frames: int | None = None,
+        resize: tuple[int, int] | None = None,
+        crop_edge: int = 0,
     ) -> None:
-        super().__init__(stride, max_frames)
+        super().__init__(stride, max_frames, resize, crop_edge)
         self.root = require_dir(Path(root), "Replica sequence")
         results = require_dir(self.root / "results", "Replica results")
-        self.color_paths = sorted(results.glob("frame*.jpg")) or sorted(results.glob("frame*.png"))
-        self.depth_paths = sorted(results.glob("depth*.png"))
-        if not self.color_paths:
-            raise DataError(f"no colour frames (frame*.jpg) in {results}")
-        if len(self.color_paths) != len(self.depth_paths):
-            raise DataError(
-                f"{results}: {len(self.color_paths)} colour frames but {len(self.depth_paths)} depth frames"
-            )
+        self.color_paths, self.depth_paths = list_frames(results, results, ("frame*.jpg", "frame*.png"), "depth*.png")
         found = read_cam_params(self.root)
         self.camera, self.depth_scale = found if found else (camera or REPLICA_CAMERA, depth_scale)
-        self.poses = self._read_trajectory(self.root / "traj.txt", len(self.color_paths))
-
-    @staticmethod
-    def _read_trajectory(path: Path, frames: int) -> np.ndarray:
-        if not path.is_file():
-            raise DataError(f"trajectory file not found: {path}")
-        rows = [line.split() for line in path.read_text().splitlines() if line.strip()]
-        for number, row in enumerate(rows, 1):
-            if len(row) != 16:
-                raise DataError(f"{path}:{number}: expected 16 numbers (a row-major 4x4 pose), got {len(row)}")
-        if len(rows) < frames:
-            raise DataError(f"{path}: {len(rows)} poses for {frames} frames")
-        try:
-            poses = np.asarray(rows[:frames], dtype=np.float64).reshape(-1, 4, 4)
-        except ValueError as error:
-            raise DataError(f"{path}: not numeric ({error})") from None
-        return np.stack([check_pose(p, str(path)) for p in poses])
+        self.poses = read_pose_lines(self.root / "traj.txt", len(self.color_paths))
 
     def raw_length(self) -> int:
         return len(self.color_paths)

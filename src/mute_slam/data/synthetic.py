@@ -28,8 +28,7 @@ class SyntheticDataset(ReplicaDataset):
         noise: apply the RGB-D sensor model.
         cache_dir: where sequences are cached (default ``$MUTE_SLAM_CACHE/synthetic`` or
             ``~/.cache/mute_slam/synthetic``).
-        stride: keep every ``stride``-th frame.
-        max_frames: stop after this many frames.
+        stride, max_frames, resize, crop_edge: see :class:`FrameDataset`.
     """
 
     def __init__(
@@ -43,9 +42,11 @@ class SyntheticDataset(ReplicaDataset):
         cache_dir: str | Path | None = None,
         stride: int = 1,
         max_frames: int | None = None,
+        resize: tuple[int, int] | None = None,
+        crop_edge: int = 0,
     ) -> None:
         self.spec = SequenceSpec(scene, frames, width, height, seed, noise)
         folder = Path(cache_dir or synthetic_cache_dir()) / self.spec.key()
         if not (folder / "sequence.json").is_file():
             write_sequence(self.spec, folder, overwrite=True)
-        super().__init__(folder, stride=stride, max_frames=max_frames)
+        super().__init__(folder, stride=stride, max_frames=max_frames, resize=resize, crop_edge=crop_edge)

@@ -1,0 +1,157 @@
+"""One Lightning data module per data set: the options a config names under ``data.init_args``.
+
+Every module also takes ``max_frames``, ``stride``, ``resize`` ([width, height]) and ``crop_edge``
+(see :class:`mute_slam.data.FrameDataModule`).
+"""
+
+from __future__ import annotations
+
+from typing import Literal
+
+from mute_slam.data.apartment import APARTMENT_DEPTH_SCALE, ApartmentDataset
+from mute_slam.data.base import FrameDataset
+from mute_slam.data.datamodule import FrameDataModule
+from mute_slam.data.folder import FolderDataset
+from mute_slam.data.replica import REPLICA_DEPTH_SCALE, ReplicaDataset
+from mute_slam.data.scannet import SCANNET_DEPTH_SCALE, ScanNetDataset
+from mute_slam.data.seven_scenes import SEVEN_SCENES_DEPTH_SCALE, SevenScenesDataset
+from mute_slam.data.synthetic import SyntheticDataset
+from mute_slam.data.tum import TUM_DEPTH_SCALE, TUMDataset
+
+
+class SyntheticDataModule(FrameDataModule):
+    """The embedded synthetic scenes (generated on first use, cached under ``root``).
+
+    Args:
+        scene: ``room`` or ``apartment``.
+        frames: frames to render.
+        width, height: image size.
+        seed: scene, trajectory and noise seed.
+        noise: sensor model on or off.
+        root: cache folder (default ``~/.cache/mute_slam/synthetic``).
+    """
+
+    def __init__(self, scene: Literal["room", "apartment"] = "room", frames: int = 300, width: int = 320,
+                 height: int = 240, seed: int = 0, noise: bool = True, root: str | None = None,
+                 max_frames: int | None = None, stride: int = 1, resize: tuple[int, int] | None = None,
+                 crop_edge: int = 0) -> None:
+        super().__init__(max_frames, stride, resize, crop_edge)
+        self.scene, self.frames, self.width, self.height = scene, frames, width, height
+        self.seed, self.noise, self.root = seed, noise, root
+
+    def make_dataset(self) -> FrameDataset:
+        return SyntheticDataset(self.scene, self.frames, self.width, self.height, self.seed, self.noise,
+                                self.root, **self.frame_options)
+
+
+class ReplicaDataModule(FrameDataModule):
+    """A Replica sequence (NICE-SLAM layout) or a sequence written by ``mute-slam synth``.
+
+    Args:
+        root: the sequence folder (with ``results/`` and ``traj.txt``).
+        depth_scale: raw depth units per metre when no cam_params.json is found.
+    """
+
+    def __init__(self, root: str = "data/Replica/room0", depth_scale: float = REPLICA_DEPTH_SCALE,
+                 max_frames: int | None = None, stride: int = 1, resize: tuple[int, int] | None = None,
+                 crop_edge: int = 0) -> None:
+        super().__init__(max_frames, stride, resize, crop_edge)
+        self.root, self.depth_scale = root, depth_scale
+
+    def make_dataset(self) -> FrameDataset:
+        return ReplicaDataset(self.root, depth_scale=self.depth_scale, **self.frame_options)
+
+
+class ScanNetDataModule(FrameDataModule):
+    """A ScanNet scene exported by SensReader (``color/``, ``depth/``, ``pose/``, ``intrinsic/``).
+
+    Args:
+        root: the scene folder (with or without a ``frames/`` level).
+        depth_scale: raw depth units per metre.
+    """
+
+    def __init__(self, root: str = "data/scannet/scene0000_00", depth_scale: float = SCANNET_DEPTH_SCALE,
+                 max_frames: int | None = None, stride: int = 1, resize: tuple[int, int] | None = None,
+                 crop_edge: int = 10) -> None:
+        super().__init__(max_frames, stride, resize, crop_edge)
+        self.root, self.depth_scale = root, depth_scale
+
+    def make_dataset(self) -> FrameDataset:
+        return ScanNetDataset(self.root, self.depth_scale, **self.frame_options)
+
+
+class TUMDataModule(FrameDataModule):
+    """A TUM RGB-D sequence (``rgb.txt``, ``depth.txt``, ``groundtruth.txt``).
+
+    Args:
+        root: the sequence folder.
+        sensor: ``fr1``, ``fr2``, ``fr3`` or ``auto`` (from the folder name).
+        intrinsics: ``[fx, fy, cx, cy]`` overriding the sensor's.
+        distortion: ``[k1, k2, p1, p2, k3]`` overriding the sensor's (``[]`` for none).
+        depth_scale: raw depth units per metre.
+        max_dt: rgb/depth/pose association tolerance in seconds.
+    """
+
+    def __init__(self, root: str = "data/TUM_RGBD/rgbd_dataset_freiburg1_desk", sensor: str = "auto",
+                 intrinsics: list[float] | None = None, distortion: list[float] | None = None,
+                 depth_scale: float = TUM_DEPTH_SCALE, max_dt: float = 0.08, max_frames: int | None = None,
+                 stride: int = 1, resize: tuple[int, int] | None = (512, 384), crop_edge: int = 8) -> None:
+        super().__init__(max_frames, stride, resize, crop_edge)
+        self.root, self.sensor, self.intrinsics, self.distortion = root, sensor, intrinsics, distortion
+        self.depth_scale, self.max_dt = depth_scale, max_dt
+
+    def make_dataset(self) -> FrameDataset:
+        return TUMDataset(self.root, self.sensor, self.intrinsics, self.distortion, self.depth_scale, self.max_dt,
+                          **self.frame_options)
+
+
+class ApartmentDataModule(FrameDataModule):
+    """NICE-SLAM's Apartment (Azure Kinect ``color/``, ``depth/``, ``scene/trajectory.log``).
+
+    Args:
+        root: the sequence folder.
+        depth_scale: raw depth units per metre.
+    """
+
+    def __init__(self, root: str = "data/Apartment", depth_scale: float = APARTMENT_DEPTH_SCALE,
+                 max_frames: int | None = None, stride: int = 1, resize: tuple[int, int] | None = None,
+                 crop_edge: int = 0) -> None:
+        super().__init__(max_frames, stride, resize, crop_edge)
+        self.root, self.depth_scale = root, depth_scale
+
+    def make_dataset(self) -> FrameDataset:
+        return ApartmentDataset(self.root, depth_scale=self.depth_scale, **self.frame_options)
+
+
+class SevenScenesDataModule(FrameDataModule):
+    """A 7-Scenes ``seq-XX`` folder.
+
+    Args:
+        root: the sequence folder.
+        depth_scale: raw depth units per metre.
+    """
+
+    def __init__(self, root: str = "data/7scenes/chess/seq-01", depth_scale: float = SEVEN_SCENES_DEPTH_SCALE,
+                 max_frames: int | None = None, stride: int = 1, resize: tuple[int, int] | None = None,
+                 crop_edge: int = 0) -> None:
+        super().__init__(max_frames, stride, resize, crop_edge)
+        self.root, self.depth_scale = root, depth_scale
+
+    def make_dataset(self) -> FrameDataset:
+        return SevenScenesDataset(self.root, self.depth_scale, **self.frame_options)
+
+
+class FolderDataModule(FrameDataModule):
+    """Your own sensor in the plain folder layout of :class:`mute_slam.data.FolderDataset`.
+
+    Args:
+        root: the folder (``color/``, ``depth/``, ``intrinsics.json``, optional ``poses.txt``).
+    """
+
+    def __init__(self, root: str = "data/my_sequence", max_frames: int | None = None, stride: int = 1,
+                 resize: tuple[int, int] | None = None, crop_edge: int = 0) -> None:
+        super().__init__(max_frames, stride, resize, crop_edge)
+        self.root = root
+
+    def make_dataset(self) -> FrameDataset:
+        return FolderDataset(self.root, **self.frame_options)
