@@ -6,7 +6,14 @@ from pathlib import Path
 
 import numpy as np
 
-from mute_slam.data.base import DataError, FrameDataset, list_frames, read_color, read_depth, require_dir
+from mute_slam.data.base import (
+    DataError,
+    FrameDataset,
+    list_frames,
+    read_color,
+    read_depth,
+    require_dir,
+)
 from mute_slam.structures import Camera
 
 APARTMENT_CAMERA = Camera(1280, 720, 607.469, 607.453, 636.997, 369.269)

@@ -5,8 +5,6 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-import numpy as np
-
 from mute_slam.data.base import (
     DataError,
     FrameDataset,

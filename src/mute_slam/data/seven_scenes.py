@@ -6,7 +6,16 @@ from pathlib import Path
 
 import numpy as np
 
-from mute_slam.data.base import DataError, FrameDataset, numeric_sorted, read_color, read_depth, read_matrix, require_dir
+from mute_slam.data.base import (
+    DataError,
+    FrameDataset,
+    image_size,
+    numeric_sorted,
+    read_color,
+    read_depth,
+    read_matrix,
+    require_dir,
+)
 from mute_slam.structures import Camera
 
 # The data set's published defaults (Kinect v1 at 640x480).
@@ -63,10 +72,11 @@ class SevenScenesDataset(FrameDataset):
         if any(present) and not all(present):
             raise DataError(f"pose file missing: {pose_paths[present.index(False)]}")
         self.poses = np.stack([read_matrix(p) for p in pose_paths]) if all(present) else None
-        self.camera = SEVEN_SCENES_CAMERA
+        size = image_size(self.depth_paths[0])
+        self.camera = SEVEN_SCENES_CAMERA.scaled(*size)
         for candidate in (self.root / "camera-intrinsics.txt", self.root.parent / "camera-intrinsics.txt"):
             if candidate.is_file():
-                self.camera = read_intrinsics_file(candidate, SEVEN_SCENES_CAMERA.width, SEVEN_SCENES_CAMERA.height)
+                self.camera = read_intrinsics_file(candidate, *size)
                 break
 
     def raw_length(self) -> int:

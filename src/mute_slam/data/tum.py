@@ -7,7 +7,15 @@ from pathlib import Path
 
 import numpy as np
 
-from mute_slam.data.base import DataError, FrameDataset, image_size, read_color, read_depth, require_dir, require_file
+from mute_slam.data.base import (
+    DataError,
+    FrameDataset,
+    image_size,
+    read_color,
+    read_depth,
+    require_dir,
+    require_file,
+)
 from mute_slam.structures import Camera
 from mute_slam.trajectory_io import read_tum
 
