@@ -9,11 +9,37 @@ import sys
 import pytest
 
 from conftest import REPO
+from mute_slam.data import SyntheticDataset
 from mute_slam.synthetic.sequence import SequenceSpec, write_sequence
+from tests.data.layouts import write_apartment, write_folder, write_scannet, write_seven_scenes, write_tum_sequence
 
 TINY = ["--model.mapping.first_iters", "2", "--model.tracking.iters", "1", "--model.mapping.iters", "1"]
 SYNTHETIC_TINY = ["--data.frames", "3", "--data.width", "48", "--data.height", "36"]  # + --data.root (cache)
 CONFIGS = sorted(p.relative_to(REPO / "configs").as_posix() for p in (REPO / "configs").rglob("*.yaml"))
+
+
+def _frames(tmp_path):
+    data = SyntheticDataset("room", 3, 48, 36, cache_dir=tmp_path / "cache")
+    return [data[i] for i in range(len(data))]
+
+
+def _intrinsics(frames) -> list[str]:
+    c = frames[0].camera
+    return ["--data.intrinsics", f"[{c.fx}, {c.fy}, {c.cx}, {c.cy}]"]
+
+
+# Each real-data config on a 3-frame fixture in its own layout (see tests/data/layouts.py).
+LAYOUTS = {
+    "tum.yaml": lambda tmp: ["--data.root", str(write_tum_sequence(tmp / "tum", f := _frames(tmp))),
+                             *_intrinsics(f), "--data.distortion", "[]", "--data.resize", "null",
+                             "--data.crop_edge", "2"],
+    "scannet.yaml": lambda tmp: ["--data.root", str(write_scannet(tmp / "scannet", _frames(tmp))),
+                                 "--data.crop_edge", "2"],
+    "apartment.yaml": lambda tmp: ["--data.root", str(write_apartment(tmp / "apartment", f := _frames(tmp))),
+                                   *_intrinsics(f)],
+    "7scenes.yaml": lambda tmp: ["--data.root", str(write_seven_scenes(tmp / "seq-01", _frames(tmp)))],
+    "folder.yaml": lambda tmp: ["--data.root", str(write_folder(tmp / "mine", _frames(tmp)))],
+}
 
 
 def _fit(args, tmp_path):
@@ -35,6 +61,8 @@ def test_config_runs(name, tmp_path):
     elif name == "replica.yaml":
         sequence = write_sequence(SequenceSpec("room", 3, 48, 36), tmp_path / "replica_room")
         args = ["--config", str(REPO / "configs" / name), "--data.root", str(sequence)]
+    elif name in LAYOUTS:
+        args = ["--config", str(REPO / "configs" / name), *LAYOUTS[name](tmp_path)]
     else:
         pytest.fail(f"no smoke run defined for configs/{name}")
     metrics = _fit(args, tmp_path)

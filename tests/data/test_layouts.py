@@ -78,7 +78,9 @@ def test_tum_without_groundtruth_has_no_poses(tmp_path, source):
 
 def test_apartment(tmp_path, source):
     root = write_apartment(tmp_path / "apartment", source)
-    assert_same_frames(ApartmentDataset(root, camera=source[0].camera), source, 1e-3, rgb_tol=0.02)
+    cam = source[0].camera
+    data = ApartmentDataset(root, intrinsics=[cam.fx, cam.fy, cam.cx, cam.cy])
+    assert_same_frames(data, source, 1e-3, rgb_tol=0.02)
 
 
 def test_seven_scenes_marks_65535_invalid(tmp_path, source):

@@ -9,6 +9,7 @@ import numpy as np
 from mute_slam.data.base import (
     DataError,
     FrameDataset,
+    image_size,
     list_frames,
     read_color,
     read_depth,
@@ -47,20 +48,27 @@ class ApartmentDataset(FrameDataset):
 
     Args:
         root: the sequence folder.
-        camera: intrinsics (default: NICE-SLAM's Apartment calibration).
+        intrinsics: ``[fx, fy, cx, cy]`` of another Azure Kinect capture (default: NICE-SLAM's Apartment
+            calibration at 1280x720).
         depth_scale: raw depth units per metre.
         stride, max_frames, resize, crop_edge: see :class:`FrameDataset`.
     """
 
-    def __init__(self, root: str | Path, camera: Camera = APARTMENT_CAMERA, depth_scale: float = APARTMENT_DEPTH_SCALE,
+    def __init__(self, root: str | Path, intrinsics: list[float] | None = None,
+                 depth_scale: float = APARTMENT_DEPTH_SCALE,
                  stride: int = 1, max_frames: int | None = None, resize: tuple[int, int] | None = None,
                  crop_edge: int = 0) -> None:
         super().__init__(stride, max_frames, resize, crop_edge)
         self.root = require_dir(Path(root), "Apartment sequence")
-        self.camera, self.depth_scale = camera, float(depth_scale)
+        self.depth_scale = float(depth_scale)
         self.color_paths, self.depth_paths = list_frames(
             require_dir(self.root / "color", "Apartment color"), require_dir(self.root / "depth", "Apartment depth")
         )
+        self.camera = APARTMENT_CAMERA
+        if intrinsics is not None:
+            if len(intrinsics) != 4:
+                raise DataError(f"intrinsics must be [fx, fy, cx, cy], got {intrinsics}")
+            self.camera = Camera(*image_size(self.depth_paths[0]), *map(float, intrinsics))
         self.poses = None
         log = self.root / "scene" / "trajectory.log"
         if log.is_file():

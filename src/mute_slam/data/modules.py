@@ -110,17 +110,18 @@ class ApartmentDataModule(FrameDataModule):
 
     Args:
         root: the sequence folder.
+        intrinsics: ``[fx, fy, cx, cy]`` of another Azure Kinect capture (default: the Apartment calibration).
         depth_scale: raw depth units per metre.
     """
 
-    def __init__(self, root: str = "data/Apartment", depth_scale: float = APARTMENT_DEPTH_SCALE,
-                 max_frames: int | None = None, stride: int = 1, resize: tuple[int, int] | None = None,
-                 crop_edge: int = 0) -> None:
+    def __init__(self, root: str = "data/Apartment", intrinsics: list[float] | None = None,
+                 depth_scale: float = APARTMENT_DEPTH_SCALE, max_frames: int | None = None, stride: int = 1,
+                 resize: tuple[int, int] | None = None, crop_edge: int = 0) -> None:
         super().__init__(max_frames, stride, resize, crop_edge)
-        self.root, self.depth_scale = root, depth_scale
+        self.root, self.intrinsics, self.depth_scale = root, intrinsics, depth_scale
 
     def make_dataset(self) -> FrameDataset:
-        return ApartmentDataset(self.root, depth_scale=self.depth_scale, **self.frame_options)
+        return ApartmentDataset(self.root, self.intrinsics, self.depth_scale, **self.frame_options)
 
 
 class SevenScenesDataModule(FrameDataModule):

@@ -1,0 +1,29 @@
+# MUTE-SLAM on Microsoft 7-Scenes (frame-XXXXXX.{color,depth,pose} in a seq-XX folder). The paper has no
+# 7-Scenes setting; these are its ScanNet values (the same Kinect-v1 indoor regime).
+# mute-slam fit --config configs/7scenes.yaml --data.root /path/to/7scenes/chess/seq-01
+seed_everything: 0
+trainer:
+  accelerator: cpu
+  devices: 1
+  max_epochs: 1
+  num_sanity_val_steps: 0
+  enable_checkpointing: false
+  enable_model_summary: false
+  log_every_n_steps: 1
+  logger:
+    class_path: lightning.pytorch.loggers.TensorBoardLogger
+    init_args: {save_dir: runs, name: 7scenes}
+  callbacks:
+    - class_path: mute_slam.callbacks.FrameProgressBar
+model:
+  renderer:
+    class_path: mute_slam.components.TSDFRenderer
+    init_args: {n_stratified: 32, n_surface: 12, truncation: 0.06, beta: 25.0}
+  tracking: {iters: 10, rays: 1000, border: 20}
+  mapping: {every: 5, iters: 10, rays: 2000, window: 20, first_iters: 100}
+  bundle_adjustment: {enabled: true, every: 20, keyframes: 40, iters: 10, rays: 4000}
+submaps: {threshold: 0.25, expand: 1.5}
+keyframes: {every: 5}
+data:
+  class_path: mute_slam.data.SevenScenesDataModule
+  init_args: {root: data/7scenes/chess/seq-01}

@@ -1,0 +1,30 @@
+# MUTE-SLAM on NICE-SLAM's Apartment (Azure Kinect: color/, depth/, scene/trajectory.log), the paper's
+# Apartment hyper-parameters (P 0.25, l 2.5 m, N_d 12, keyframe every 10, window 10, tracking 10 x 1000,
+# mapping 10 x 2000 every 5 frames, BA every 20). Its "ground truth" is an Open3D reconstruction.
+# mute-slam fit --config configs/apartment.yaml --data.root /path/to/Apartment
+seed_everything: 0
+trainer:
+  accelerator: cpu
+  devices: 1
+  max_epochs: 1
+  num_sanity_val_steps: 0
+  enable_checkpointing: false
+  enable_model_summary: false
+  log_every_n_steps: 1
+  logger:
+    class_path: lightning.pytorch.loggers.TensorBoardLogger
+    init_args: {save_dir: runs, name: apartment}
+  callbacks:
+    - class_path: mute_slam.callbacks.FrameProgressBar
+model:
+  renderer:
+    class_path: mute_slam.components.TSDFRenderer
+    init_args: {n_stratified: 32, n_surface: 12, truncation: 0.06, beta: 25.0}
+  tracking: {iters: 10, rays: 1000, border: 20}
+  mapping: {every: 5, iters: 10, rays: 2000, window: 10, first_iters: 100}
+  bundle_adjustment: {enabled: true, every: 20, keyframes: 40, iters: 10, rays: 4000}
+submaps: {threshold: 0.25, expand: 2.5}
+keyframes: {every: 10}
+data:
+  class_path: mute_slam.data.ApartmentDataModule
+  init_args: {root: data/Apartment}

@@ -1,0 +1,30 @@
+# MUTE-SLAM on your own RGB-D sensor in the plain folder layout (README "Your own data"):
+#   color/*.png|jpg, depth/*.png (uint16), intrinsics.json, optional poses.txt.
+# Start from the paper's ScanNet values (a room-scale handheld sensor); raise submaps.expand for larger spaces.
+# mute-slam fit --config configs/folder.yaml --data.root /path/to/my_sequence
+seed_everything: 0
+trainer:
+  accelerator: cpu
+  devices: 1
+  max_epochs: 1
+  num_sanity_val_steps: 0
+  enable_checkpointing: false
+  enable_model_summary: false
+  log_every_n_steps: 1
+  logger:
+    class_path: lightning.pytorch.loggers.TensorBoardLogger
+    init_args: {save_dir: runs, name: folder}
+  callbacks:
+    - class_path: mute_slam.callbacks.FrameProgressBar
+model:
+  renderer:
+    class_path: mute_slam.components.TSDFRenderer
+    init_args: {n_stratified: 32, n_surface: 12, truncation: 0.06, beta: 25.0}
+  tracking: {iters: 10, rays: 1000, border: 20}
+  mapping: {every: 5, iters: 10, rays: 2000, window: 20, first_iters: 100}
+  bundle_adjustment: {enabled: true, every: 20, keyframes: 40, iters: 10, rays: 4000}
+submaps: {threshold: 0.25, expand: 1.5}
+keyframes: {every: 5}
+data:
+  class_path: mute_slam.data.FolderDataModule
+  init_args: {root: data/my_sequence}

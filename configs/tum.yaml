@@ -1,0 +1,30 @@
+# MUTE-SLAM on TUM RGB-D (original layout: rgb.txt, depth.txt, groundtruth.txt), the paper's TUM
+# hyper-parameters (P 0.25, l 3 m, N_d 8, tracking 20 x 2000, mapping 20 x 2000 every 5 frames, BA every 20).
+# Images are undistorted (fr1/fr2), resized to 512x384 and cropped by 8 px as the peers do (496x368).
+# mute-slam fit --config configs/tum.yaml --data.root /path/to/rgbd_dataset_freiburg1_desk
+seed_everything: 0
+trainer:
+  accelerator: cpu
+  devices: 1
+  max_epochs: 1
+  num_sanity_val_steps: 0
+  enable_checkpointing: false
+  enable_model_summary: false
+  log_every_n_steps: 1
+  logger:
+    class_path: lightning.pytorch.loggers.TensorBoardLogger
+    init_args: {save_dir: runs, name: tum}
+  callbacks:
+    - class_path: mute_slam.callbacks.FrameProgressBar
+model:
+  renderer:
+    class_path: mute_slam.components.TSDFRenderer
+    init_args: {n_stratified: 32, n_surface: 8, truncation: 0.06, beta: 25.0}
+  tracking: {iters: 20, rays: 2000, border: 20}
+  mapping: {every: 5, iters: 20, rays: 2000, window: 20, first_iters: 100}
+  bundle_adjustment: {enabled: true, every: 20, keyframes: 40, iters: 10, rays: 4000}
+submaps: {threshold: 0.25, expand: 3.0}
+keyframes: {every: 5}
+data:
+  class_path: mute_slam.data.TUMDataModule
+  init_args: {root: data/TUM_RGBD/rgbd_dataset_freiburg1_desk, sensor: auto, resize: [512, 384], crop_edge: 8}
