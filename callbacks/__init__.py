@@ -5,8 +5,9 @@ classes under another name would break isinstance checks.
 """
 
 from mute_slam.callbacks.keyframing import Keyframing
+from mute_slam.callbacks.mesh_checkpoint import MeshCheckpoint
 from mute_slam.callbacks.progress import FrameProgressBar
 from mute_slam.callbacks.slam_callback import SLAMCallback
 from mute_slam.callbacks.submap_allocation import SubmapAllocation
 
-__all__ = ["FrameProgressBar", "Keyframing", "SLAMCallback", "SubmapAllocation"]
+__all__ = ["FrameProgressBar", "Keyframing", "MeshCheckpoint", "SLAMCallback", "SubmapAllocation"]

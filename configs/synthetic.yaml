@@ -14,6 +14,8 @@ trainer:
     init_args: {save_dir: runs, name: synthetic}
   callbacks:
     - class_path: mute_slam.callbacks.FrameProgressBar
+    - class_path: mute_slam.callbacks.MeshCheckpoint
+      init_args: {every: 0, voxel: 0.02}
 model:
   encoder:
     class_path: mute_slam.components.TriPlaneHashEncoder

@@ -16,6 +16,8 @@ trainer:
     init_args: {save_dir: runs, name: tum}
   callbacks:
     - class_path: mute_slam.callbacks.FrameProgressBar
+    - class_path: mute_slam.callbacks.MeshCheckpoint
+      init_args: {every: 0, voxel: 0.02}
 model:
   renderer:
     class_path: mute_slam.components.TSDFRenderer

@@ -1,0 +1,99 @@
+"""Marching cubes (scikit-image) over the union of the sub-maps, one global grid.
+
+One grid for all sub-maps, with each node's TSDF taken from the sub-map that owns it (oldest wins, the
+rule used in training), gives one surface without seams or duplicate faces where boxes overlap; the
+per-sub-map meshes are that surface split by the owner of each face.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import torch
+import trimesh
+
+from mute_slam.mesh.observed import keyframe_points, observed_volume
+
+
+@dataclass
+class MapMesh:
+    """The merged mesh, and the same faces split by owning sub-map (index -> mesh)."""
+
+    merged: trimesh.Trimesh
+    submaps: dict[int, trimesh.Trimesh]
+
+
+def _grid(system, voxel: float):
+    bounds = torch.stack([s.bound for s in system.multimap.submaps]).cpu()
+    low, high = bounds[:, 0].min(0).values, bounds[:, 1].max(0).values
+    shape = tuple(int(n) for n in torch.floor((high - low) / voxel).long() + 1)
+    return low, shape
+
+
+@torch.no_grad()
+def _query(system, points: torch.Tensor, chunk: int, colour: bool) -> torch.Tensor:
+    out = []
+    for start in range(0, len(points), chunk):
+        tsdf, rgb = system.field(points[start : start + chunk])
+        out.append(rgb if colour else tsdf)
+    return torch.cat(out) if out else points.new_zeros((0, 3) if colour else (0,))
+
+
+def whole_cubes(known: torch.Tensor) -> torch.Tensor:
+    """Cubes (named by their lowest corner, as scikit-image's ``mask`` is read) whose 8 corners are all known:
+    a cube with an unknown corner would put a false surface between real TSDF and the filler value."""
+    cubes = torch.zeros_like(known)
+    inner = known[:-1, :-1, :-1].clone()
+    for dx in (0, 1):
+        for dy in (0, 1):
+            for dz in (0, 1):
+                inner &= known[dx : dx + known.shape[0] - 1, dy : dy + known.shape[1] - 1, dz : dz + known.shape[2] - 1]
+    cubes[:-1, :-1, :-1] = inner
+    return cubes
+
+
+def extract_mesh(system, voxel: float = 0.02, observed_radius: float | None = None, chunk: int = 65536) -> MapMesh:
+    """Mesh the zero level set of ``system``'s TSDF (a :class:`mute_slam.system.MuteSLAM`).
+
+    Args:
+        voxel: grid spacing in metres (the reference code uses 0.01-0.02 m; 0.02-0.04 m suits a CPU).
+        observed_radius: how far from a keyframe depth point a voxel still counts as observed
+            (default: the renderer's truncation, else 3 voxels).
+        chunk: points per field query.
+    """
+    from skimage.measure import marching_cubes
+
+    if not len(system.multimap):
+        raise ValueError("the map has no sub-map yet: nothing to mesh")
+    was_training = system.training
+    system.eval()
+    try:
+        origin, shape = _grid(system, voxel)
+        radius = observed_radius or getattr(system.renderer, "truncation", 3 * voxel)
+        observed = observed_volume(keyframe_points(system.keyframes, system.trajectory), origin, voxel, shape, radius)
+        nodes = observed.nonzero()
+        points = origin + voxel * nodes.float()
+        inside = system.multimap.route(points) >= 0
+        nodes, points = nodes[inside], points[inside]
+        volume = torch.ones(shape)
+        volume[nodes[:, 0], nodes[:, 1], nodes[:, 2]] = _query(system, points, chunk, colour=False).cpu()
+        known = torch.zeros(shape, dtype=torch.bool)
+        known[nodes[:, 0], nodes[:, 1], nodes[:, 2]] = True
+        mask = whole_cubes(known)
+        if not (volume.min() < 0 < volume.max()) or min(shape) < 2:
+            return MapMesh(trimesh.Trimesh(), {})
+        verts, faces, _, _ = marching_cubes(volume.numpy(), level=0.0, spacing=(voxel,) * 3, mask=mask.numpy())
+        verts = verts + origin.numpy()
+        colour = _query(system, torch.from_numpy(verts).float(), chunk, colour=True).clamp(0, 1).cpu().numpy()
+        rgba = np.concatenate([np.round(colour * 255), np.full((len(verts), 1), 255)], 1).astype(np.uint8)
+        merged = trimesh.Trimesh(verts, faces, vertex_colors=rgba, process=False)
+        owner = system.multimap.route(torch.tensor(merged.triangles_center, dtype=torch.float32)).numpy()
+        parts = {}
+        for k in range(len(system.multimap)):
+            chosen = np.flatnonzero(owner == k)
+            if len(chosen):
+                parts[k] = merged.submesh([chosen], append=True)
+        return MapMesh(merged, parts)
+    finally:
+        system.train(was_training)
