@@ -10,6 +10,7 @@ from importlib.metadata import entry_points
 _COMMANDS = {
     "fit": "run MUTE-SLAM on a sequence (mute-slam fit --config configs/<data set>.yaml)",
     "synth": "write a synthetic RGB-D sequence with ground truth in the Replica layout",
+    "eval": "evaluate a run folder: ATE and, with a ground-truth mesh, reconstruction metrics (eval.json)",
 }
 ENTRY_POINT_GROUP = "mute_slam.components"
 
@@ -84,6 +85,10 @@ def main(argv: list[str] | None = None) -> int:
             from mute_slam.synthetic.command import main as synth
 
             return synth(argv[1:])
+        if argv[0] == "eval":
+            from mute_slam.eval_command import main as evaluate
+
+            return evaluate(argv[1:])
         return run_fit(argv[1:])
     except DataError as error:  # bad input: one line naming the file or option, no traceback
         print(f"mute-slam {argv[0]}: error: {error}", file=sys.stderr)

@@ -7,13 +7,15 @@ from pathlib import Path
 import numpy as np
 
 from mute_slam.atomic import atomic_write_json
+from mute_slam.evaluation import evaluate_trajectory
 from mute_slam.metrics import absolute_trajectory_error
 from mute_slam.trajectory_io import write_tum
 
 
-def write_run_outputs(run_dir: str | Path, system) -> dict:
+def write_run_outputs(run_dir: str | Path, system, gt_mesh: Path | None = None) -> dict:
     """Write ``trajectory/estimated.tum``, ``trajectory/groundtruth.tum`` (with ground truth) and
-    ``metrics.json`` for ``system`` (a :class:`mute_slam.system.MuteSLAM`); returns the metrics."""
+    ``metrics.json`` for ``system`` (a :class:`mute_slam.system.MuteSLAM`), and with ground truth the
+    trajectory part of ``eval.json`` and its plot; returns the metrics."""
     run_dir = Path(run_dir)
     indices, stamps, estimated, ground_truth = system.trajectory.arrays()
     write_tum(run_dir / "trajectory" / "estimated.tum", stamps, estimated.numpy())
@@ -31,5 +33,10 @@ def write_run_outputs(run_dir: str | Path, system) -> dict:
         ate = absolute_trajectory_error(estimated[:, :3, 3].numpy(), ground_truth[:, :3, 3].numpy())
         metrics.update({"ate_rmse_m": ate.rmse, "ate_mean_m": ate.mean, "ate_median_m": ate.median,
                         "ate_max_m": ate.max, "ate_pairs": ate.pairs, "ate_alignment": "rigid (Horn/Umeyama, no scale)"})
+    if gt_mesh is not None:
+        metrics["gt_mesh"] = str(Path(gt_mesh).resolve())
     atomic_write_json(run_dir / "metrics.json", metrics)
+    evaluation = evaluate_trajectory(run_dir)
+    if evaluation:
+        atomic_write_json(run_dir / "eval.json", evaluation)
     return metrics

@@ -219,7 +219,8 @@ class MuteSLAM(L.LightningModule):
         from mute_slam.run_outputs import write_run_outputs
 
         if self.trainer.log_dir and self.trainer.is_global_zero:
-            self.run_metrics = write_run_outputs(self.trainer.log_dir, self)
+            dataset = getattr(self.trainer.datamodule, "dataset", None)
+            self.run_metrics = write_run_outputs(self.trainer.log_dir, self, getattr(dataset, "gt_mesh_path", None))
 
 
     # ------------------------------------------------------------------------------------ checkpoints

@@ -1,40 +1,93 @@
-"""`mute-slam fit` end to end on a short synthetic sequence: outputs and an ATE bound a broken tracker fails."""
+"""`mute-slam fit` end to end on a short synthetic sequence: outputs, an ATE bound a broken tracker fails,
+a mesh close to the ground truth inside the observed region, and `mute-slam eval` on the run folder."""
 
 from __future__ import annotations
 
 import json
 import subprocess
 import sys
+from pathlib import Path
 
 import numpy as np
+import pytest
+import trimesh
 
 from conftest import REPO
+from mute_slam.data import SyntheticDataset
+from mute_slam.evaluation import observing_views
 from mute_slam.metrics import absolute_trajectory_error
+from mute_slam.metrics.culling import seen_vertices
 from mute_slam.trajectory_io import read_tum
 
+FRAMES = 12
 
-def test_fit_tracks_a_short_synthetic_sequence(tmp_path):
-    run = subprocess.run(
+
+@pytest.fixture(scope="module")
+def run(tmp_path_factory):
+    tmp = tmp_path_factory.mktemp("fit")
+    done = subprocess.run(
         [sys.executable, "-m", "mute_slam.cli", "fit", "--config", str(REPO / "configs" / "synthetic.yaml"),
-         "--data.max_frames", "12", "--data.root", str(tmp_path / "cache"), "--model.mapping.first_iters", "60",
-         "--trainer.logger.init_args.save_dir", str(tmp_path / "runs")],
-        capture_output=True, text=True, cwd=tmp_path,
+         "--data.max_frames", str(FRAMES), "--data.root", str(tmp / "cache"), "--model.mapping.first_iters", "60",
+         "--trainer.logger.init_args.save_dir", str(tmp / "runs")],
+        capture_output=True, text=True, cwd=tmp,
     )
-    assert run.returncode == 0, run.stderr[-3000:]
-    last = run.stdout.strip().splitlines()[-1]
+    assert done.returncode == 0, done.stderr[-3000:]
+    last = done.stdout.strip().splitlines()[-1]
     assert last.startswith("run folder: ")
-    folder = tmp_path / last.removeprefix("run folder: ")
+    return tmp / last.removeprefix("run folder: "), tmp / "cache"
+
+
+def test_fit_tracks_a_short_synthetic_sequence(run):
+    folder, _ = run
     metrics = json.loads((folder / "metrics.json").read_text())
-    assert metrics["frames"] == 12 and metrics["submaps"] >= 1 and metrics["parameters"] > 0
+    assert metrics["frames"] == FRAMES and metrics["submaps"] >= 1 and metrics["parameters"] > 0
     assert (folder / "config.yaml").is_file()
     stamps, estimated = read_tum(folder / "trajectory" / "estimated.tum")
     gt_stamps, ground_truth = read_tum(folder / "trajectory" / "groundtruth.tum")
-    assert np.array_equal(stamps, np.arange(12)) and np.array_equal(gt_stamps, stamps)
+    assert np.array_equal(stamps, np.arange(FRAMES)) and np.array_equal(gt_stamps, stamps)
     ate = absolute_trajectory_error(estimated[:, :3, 3], ground_truth[:, :3, 3]).rmse
     assert abs(ate - metrics["ate_rmse_m"]) < 1e-6
+    # The trajectory part of the evaluation runs at the end of fit.
+    assert json.loads((folder / "eval.json").read_text())["ate_rmse_m"] == pytest.approx(ate, abs=1e-6)
+    assert (folder / "trajectory" / "trajectory.png").stat().st_size > 10_000
     # Without tracking (zero iterations) constant velocity from the first pose never moves: the camera's
     # own 2 cm-per-frame motion is then the error. The tracker must do far better than that.
-    untracked = absolute_trajectory_error(np.repeat(ground_truth[:1, :3, 3], 12, 0), ground_truth[:, :3, 3]).rmse
+    untracked = absolute_trajectory_error(np.repeat(ground_truth[:1, :3, 3], FRAMES, 0), ground_truth[:, :3, 3]).rmse
     bound = 0.015
     assert untracked > bound, untracked
     assert ate < bound, (ate, untracked)
+
+
+def test_final_mesh_is_close_to_ground_truth_and_only_where_observed(run):
+    folder, _ = run
+    mesh = trimesh.load(folder / "mesh" / "final.ply", process=False)
+    gt_path = Path(json.loads((folder / "metrics.json").read_text())["gt_mesh"])
+    gt = trimesh.load(gt_path, process=False)
+    assert len(mesh.faces) > 1000 and mesh.visual.vertex_colors.shape == (len(mesh.vertices), 4)
+    points = mesh.vertices[np.random.default_rng(0).choice(len(mesh.vertices), 3000, replace=False)]
+    distance = trimesh.proximity.closest_point(gt, points)[1]
+    assert distance.mean() < 0.03 and np.median(distance) < 0.01
+    # No face outside every camera's frustum, and nearly all seen (not more than 10 cm behind the measured
+    # depth); the few others are occluded surface next to seen surface (behind a box, say).
+    data = SyntheticDataset("room", 200, 320, 240, cache_dir=run[1], max_frames=FRAMES)
+    views = observing_views(data, 1)
+    in_frustum = seen_vertices(mesh.vertices, views, tolerance=np.inf)
+    assert in_frustum[mesh.faces].any(axis=1).mean() > 0.995
+    seen = seen_vertices(mesh.vertices, views, tolerance=0.1)
+    assert seen[mesh.faces].any(axis=1).mean() > 0.95
+    submaps = sorted(folder.glob("mesh/final_submap_*.ply"))
+    assert sum(len(trimesh.load(p, process=False).faces) for p in submaps) == len(mesh.faces)
+
+
+def test_eval_command_reports_reconstruction_metrics(run):
+    folder, _ = run
+    done = subprocess.run([sys.executable, "-m", "mute_slam.cli", "eval", str(folder), "--samples", "50000",
+                           "--depth-views", "20", "--cull-every", "4"], capture_output=True, text=True)
+    assert done.returncode == 0, done.stderr[-3000:]
+    assert "Accuracy" in done.stdout and "ATE RMSE" in done.stdout
+    results = json.loads((folder / "eval.json").read_text())
+    assert 0 < results["accuracy_m"] < 0.03
+    assert 0 < results["completion_m"] < 0.3 and 0.3 < results["completion_ratio_5cm"] <= 1.0
+    assert results["completion_ratio_1cm"] < results["completion_ratio_5cm"]
+    assert 0 < results["depth_l1_m"] < 0.5
+    assert results["reconstruction_protocol"]["samples_per_mesh"] == 50000

@@ -15,9 +15,25 @@ def keyframe_points(keyframes, trajectory) -> torch.Tensor:
     return torch.cat(points) if points else torch.zeros(0, 3)
 
 
+def in_some_frustum(points: torch.Tensor, keyframes, trajectory, chunk: int = 262144) -> torch.Tensor:
+    """(N,) bool: the point projects inside the image of at least one keyframe (in front of its camera)."""
+    seen = torch.zeros(len(points), dtype=torch.bool)
+    for kf in keyframes:
+        c, pose = kf.camera, trajectory.pose(kf.index).to(points)
+        rotation, centre = pose[:3, :3], pose[:3, 3]
+        for start in range(0, len(points), chunk):
+            local = (points[start : start + chunk] - centre) @ rotation
+            z = local[:, 2].clamp_min(1e-6)
+            u, v = local[:, 0] / z * c.fx + c.cx, local[:, 1] / z * c.fy + c.cy
+            inside = (local[:, 2] > 0) & (u >= -0.5) & (u <= c.width - 0.5) & (v >= -0.5) & (v <= c.height - 0.5)
+            seen[start : start + chunk] |= inside
+    return seen
+
+
 def observed_volume(points: torch.Tensor, origin: torch.Tensor, voxel: float, shape: tuple[int, int, int],
                     radius: float) -> torch.Tensor:
-    """(X, Y, Z) bool grid: True within ``radius`` (Chebyshev, in voxels rounded up) of any of ``points``.
+    """(X, Y, Z) bool grid: True within ``radius`` (Chebyshev, in voxels rounded up, at least 2) of any of
+    ``points`` (2 voxels keep whole marching cubes around a surface).
 
     Grid node (i, j, k) sits at ``origin + voxel * (i, j, k)``.
     """
@@ -26,6 +42,6 @@ def observed_volume(points: torch.Tensor, origin: torch.Tensor, voxel: float, sh
     inside = ((index >= 0) & (index < torch.tensor(shape))).all(1)
     index = index[inside]
     grid[index[:, 0], index[:, 1], index[:, 2]] = 1.0
-    reach = max(1, int(-(-radius // voxel)))
+    reach = max(2, int(-(-radius // voxel)))
     grown = F.max_pool3d(grid[None, None], kernel_size=2 * reach + 1, stride=1, padding=reach)[0, 0]
     return grown > 0

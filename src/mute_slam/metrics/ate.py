@@ -60,3 +60,47 @@ def absolute_trajectory_error(
     errors = np.linalg.norm(aligned - gt, axis=1)
     return AlignedError(float(np.sqrt((errors**2).mean())), float(errors.mean()), float(np.median(errors)),
                         float(errors.max()), int(len(errors)), errors)
+
+
+def associate(first: np.ndarray, second: np.ndarray, max_difference: float = 0.02) -> tuple[np.ndarray, np.ndarray]:
+    """Indices (i, j) pairing time stamps ``first[i]`` with ``second[j]`` one to one, as TUM's ``associate.py``:
+    candidate pairs within ``max_difference`` seconds, taken greedily from the closest; sorted by ``first``.
+
+    Frame-index stamps (0, 1, 2, ...) pair equal indices.
+    """
+    first, second = np.asarray(first, dtype=np.float64), np.asarray(second, dtype=np.float64)
+    order = np.argsort(second)
+    sorted_second = second[order]
+    candidates = []
+    for i, stamp in enumerate(first):
+        lo = np.searchsorted(sorted_second, stamp - max_difference, "left")
+        hi = np.searchsorted(sorted_second, stamp + max_difference, "right")
+        for k in range(lo, hi):
+            gap = abs(sorted_second[k] - stamp)
+            if gap < max_difference:
+                candidates.append((gap, i, int(order[k])))
+    candidates.sort()
+    used_i, used_j, pairs = set(), set(), []
+    for _, i, j in candidates:
+        if i not in used_i and j not in used_j:
+            used_i.add(i)
+            used_j.add(j)
+            pairs.append((i, j))
+    pairs.sort()
+    if not pairs:
+        return np.zeros(0, int), np.zeros(0, int)
+    i, j = np.asarray(pairs).T
+    return i, j
+
+
+def trajectory_files_error(estimated_path, groundtruth_path, alignment: Literal["rigid", "sim3", "none"] = "rigid",
+                           max_difference: float = 0.02) -> AlignedError:
+    """ATE between two TUM-format files, paired by time stamp (:func:`associate`)."""
+    from mute_slam.trajectory_io import read_tum
+
+    est_t, est = read_tum(estimated_path)
+    gt_t, gt = read_tum(groundtruth_path)
+    i, j = associate(est_t, gt_t, max_difference)
+    if len(i) < 3:
+        raise ValueError(f"only {len(i)} poses of {estimated_path} match {groundtruth_path} within {max_difference} s")
+    return absolute_trajectory_error(est[i, :3, 3], gt[j, :3, 3], alignment)

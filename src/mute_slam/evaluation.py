@@ -1,0 +1,129 @@
+"""Evaluate a finished run folder: ATE from its TUM files and, with a ground-truth mesh, the 3-D and 2-D
+reconstruction metrics of its final mesh. Every protocol choice is written next to the numbers."""
+
+from __future__ import annotations
+
+import importlib
+import json
+from pathlib import Path
+
+import trimesh
+import yaml
+
+from mute_slam.atomic import atomic_write_json
+from mute_slam.errors import DataError
+from mute_slam.metrics import absolute_trajectory_error, align_trajectories, associate
+from mute_slam.metrics.culling import View, cull_mesh
+from mute_slam.metrics.depth_l1 import VIEW_CAMERA, depth_l1
+from mute_slam.metrics.plotting import plot_trajectory
+from mute_slam.metrics.reconstruction import reconstruction_metrics
+from mute_slam.trajectory_io import read_tum
+
+
+def evaluate_trajectory(run_dir: str | Path, max_difference: float = 0.02, plot: bool = True) -> dict:
+    """ATE of ``trajectory/estimated.tum`` against ``trajectory/groundtruth.tum`` (empty without ground truth);
+    writes ``trajectory/trajectory.png``."""
+    run_dir = Path(run_dir)
+    gt_path = run_dir / "trajectory" / "groundtruth.tum"
+    if not gt_path.is_file():
+        return {}
+    est_t, est = read_tum(run_dir / "trajectory" / "estimated.tum")
+    gt_t, gt = read_tum(gt_path)
+    i, j = associate(est_t, gt_t, max_difference)
+    if len(i) < 3:
+        raise DataError(f"{gt_path}: only {len(i)} poses match the estimate within {max_difference} s")
+    ate = absolute_trajectory_error(est[i, :3, 3], gt[j, :3, 3])
+    if plot:
+        rotation, translation, _ = align_trajectories(est[i, :3, 3], gt[j, :3, 3])
+        aligned = est[i, :3, 3] @ rotation.T + translation
+        plot_trajectory(run_dir / "trajectory" / "trajectory.png", aligned, gt[j, :3, 3], ate.errors,
+                        f"ATE RMSE {ate.rmse * 100:.2f} cm over {ate.pairs} poses")
+    return {"ate_rmse_m": ate.rmse, "ate_mean_m": ate.mean, "ate_median_m": ate.median, "ate_max_m": ate.max,
+            "ate_pairs": ate.pairs,
+            "ate_protocol": {"alignment": "rigid (Horn/Umeyama, no scale)", "pairing": "time stamp",
+                             "max_difference_s": max_difference, "non_finite_ground_truth": "dropped"}}
+
+
+def run_dataset(run_dir: Path):
+    """The data set a run used, rebuilt from its saved ``config.yaml``."""
+    config = yaml.safe_load((run_dir / "config.yaml").read_text())["data"]
+    module_name, _, class_name = config["class_path"].rpartition(".")
+    module = getattr(importlib.import_module(module_name), class_name)(**(config.get("init_args") or {}))
+    return module.dataset
+
+
+def observing_views(dataset, every: int) -> list[View]:
+    """Every ``every``-th frame with a ground-truth pose, as a culling view (its recorded depth)."""
+    views = []
+    for index in range(0, len(dataset), every):
+        frame = dataset[index]
+        if frame.pose is not None:
+            views.append(View(frame.camera, frame.pose.double().numpy(), frame.depth.numpy()))
+    return views
+
+
+def load_mesh(path: Path, what: str) -> trimesh.Trimesh:
+    if not Path(path).is_file():
+        raise DataError(f"{what} not found: {path}")
+    mesh = trimesh.load(path, process=False, force="mesh")
+    if len(mesh.faces) == 0:
+        raise DataError(f"{what} {path} has no faces")
+    return mesh
+
+
+def evaluate_reconstruction(mesh_path: Path, gt_mesh_path: Path, views: list[View] | None, samples: int = 200_000,
+                            seed: int = 0, depth_views: int = 100, cull_tolerance: float = 0.06) -> dict:
+    """Accuracy, completion, completion ratios and Depth L1 of a mesh against the ground-truth mesh; both are
+    first culled to what ``views`` saw (skipped when ``views`` is None)."""
+    predicted, ground_truth = load_mesh(mesh_path, "mesh"), load_mesh(gt_mesh_path, "ground-truth mesh")
+    if views:
+        predicted, ground_truth = cull_mesh(predicted, views, cull_tolerance), cull_mesh(ground_truth, views,
+                                                                                         cull_tolerance)
+    results = reconstruction_metrics(predicted, ground_truth, samples, seed).as_dict()
+    results["depth_l1_m"] = depth_l1(predicted, ground_truth, depth_views, seed)
+    c = VIEW_CAMERA
+    results["reconstruction_protocol"] = {
+        "mesh": str(mesh_path), "gt_mesh": str(gt_mesh_path),
+        "culling": (f"faces (split to edges <= 5 cm) with a vertex in some frustum and at most {cull_tolerance} m "
+                    f"behind the recorded depth, {len(views)} ground-truth views, both meshes") if views else "none",
+        "samples_per_mesh": samples, "seed": seed, "alignment": "none",
+        "completion_ratio_thresholds_m": [0.05, 0.01],
+        "depth_l1": (f"{depth_views} random views inside the ground-truth box (60 %), {c.width}x{c.height} f={c.fx}, "
+                     "pixels with ground-truth depth in (0, 19) m, missing predicted depth counts as 0"),
+    }
+    return results
+
+
+def evaluate_run(run_dir: str | Path, gt_mesh: str | Path | None = None, mesh: str | Path | None = None,
+                 samples: int = 200_000, seed: int = 0, depth_views: int = 100, cull_every: int = 10,
+                 cull: bool = True, max_difference: float = 0.02) -> dict:
+    """Everything :func:`evaluate_trajectory` and (with a ground-truth mesh) :func:`evaluate_reconstruction`
+    give, written to ``eval.json``. The ground-truth mesh defaults to the one the data set has."""
+    run_dir = Path(run_dir)
+    if not (run_dir / "trajectory" / "estimated.tum").is_file():
+        raise DataError(f"not a finished run folder (no trajectory/estimated.tum): {run_dir}")
+    results = evaluate_trajectory(run_dir, max_difference)
+    metrics_path = run_dir / "metrics.json"
+    recorded = json.loads(metrics_path.read_text()) if metrics_path.is_file() else {}
+    gt_mesh = gt_mesh or recorded.get("gt_mesh")
+    if gt_mesh:
+        views = observing_views(run_dataset(run_dir), cull_every) if cull else None
+        results.update(evaluate_reconstruction(Path(mesh or run_dir / "mesh" / "final.ply"), Path(gt_mesh), views,
+                                               samples, seed, depth_views))
+    atomic_write_json(run_dir / "eval.json", results)
+    return results
+
+
+def summary(results: dict) -> str:
+    """A one-screen text summary of :func:`evaluate_run`'s results."""
+    lines = []
+    if "ate_rmse_m" in results:
+        lines.append(f"ATE RMSE        {results['ate_rmse_m'] * 100:8.2f} cm  ({results['ate_pairs']} poses, "
+                     f"mean {results['ate_mean_m'] * 100:.2f}, max {results['ate_max_m'] * 100:.2f} cm)")
+    if "accuracy_m" in results:
+        lines += [f"Accuracy        {results['accuracy_m'] * 100:8.2f} cm",
+                  f"Completion      {results['completion_m'] * 100:8.2f} cm",
+                  f"Comp. ratio 5cm {results['completion_ratio_5cm'] * 100:8.2f} %",
+                  f"Comp. ratio 1cm {results['completion_ratio_1cm'] * 100:8.2f} %",
+                  f"Depth L1        {results['depth_l1_m'] * 100:8.2f} cm"]
+    return "\n".join(lines or ["no ground truth: nothing to evaluate"])

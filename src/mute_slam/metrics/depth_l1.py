@@ -1,0 +1,68 @@
+"""Depth L1 on virtual views: both meshes ray-cast (headless, CPU) from random poses inside the scene."""
+
+from __future__ import annotations
+
+import numpy as np
+import trimesh
+
+from mute_slam.structures import Camera
+
+# The peers render 1000 views at 500x500 with f = 300; the same field of view at 200x200 by default on a CPU.
+VIEW_CAMERA = Camera(200, 200, 120.0, 120.0, 99.5, 99.5)
+
+
+def look_rotation(forward: np.ndarray) -> np.ndarray:
+    """Camera-to-world rotation (OpenCV axes: z forward) looking along ``forward``."""
+    z = forward / np.linalg.norm(forward)
+    helper = np.array([0.0, 0.0, 1.0]) if abs(z[2]) < 0.9 else np.array([1.0, 0.0, 0.0])
+    x = np.cross(helper, z)
+    x /= np.linalg.norm(x)
+    return np.stack([x, np.cross(z, x), z], axis=1)
+
+
+def render_depth(mesh: trimesh.Trimesh, pose: np.ndarray, camera: Camera) -> np.ndarray:
+    """(H, W) z-depth of ``mesh`` seen from ``pose``; 0 where no surface is hit."""
+    directions = camera.pixel_directions().reshape(-1, 3).double().numpy()
+    world = directions @ pose[:3, :3].T
+    origins = np.broadcast_to(pose[:3, 3], world.shape)
+    hits, rays, _ = mesh.ray.intersects_location(origins, world / np.linalg.norm(world, axis=1, keepdims=True),
+                                                 multiple_hits=False)
+    depth = np.zeros(len(directions))
+    depth[rays] = (hits - pose[:3, 3]) @ pose[:3, 2]  # distance along the optical axis
+    return depth.reshape(camera.height, camera.width)
+
+
+def virtual_views(ground_truth: trimesh.Trimesh, count: int, seed: int, shrink: float = 0.6) -> list[np.ndarray]:
+    """``count`` camera-to-world poses: centres uniform in the ground-truth mesh's box shrunk to ``shrink`` of
+    its size about its centre, directions uniform on the sphere (seeded)."""
+    rng = np.random.default_rng(seed)
+    low, high = ground_truth.bounds
+    centre, half = (low + high) / 2, (high - low) / 2 * shrink
+    poses = []
+    for _ in range(count):
+        pose = np.eye(4)
+        pose[:3, :3] = look_rotation(rng.normal(size=3))
+        pose[:3, 3] = centre + rng.uniform(-1, 1, 3) * half
+        poses.append(pose)
+    return poses
+
+
+def depth_l1(predicted: trimesh.Trimesh, ground_truth: trimesh.Trimesh, views: int = 100, seed: int = 0,
+             camera: Camera = VIEW_CAMERA, shrink: float = 0.6, min_valid: int = 100,
+             max_depth: float = 19.0) -> float:
+    """Mean |depth_pred - depth_gt| in metres over pixels with ground-truth depth in (0, max_depth) (Co-SLAM's
+    mask); a pixel the prediction misses counts with depth 0. Views with at most ``min_valid`` such pixels are
+    replaced by new random ones."""
+    errors, rng_seed, used = [], seed, 0
+    while used < views:
+        for pose in virtual_views(ground_truth, views - used, rng_seed, shrink):
+            gt = render_depth(ground_truth, pose, camera)
+            valid = (gt > 0) & (gt < max_depth)
+            if valid.sum() <= min_valid:
+                continue
+            errors.append(np.abs(render_depth(predicted, pose, camera) - gt)[valid])
+            used += 1
+        rng_seed += 1
+        if rng_seed - seed > 100:
+            raise ValueError("could not find virtual views that see the ground-truth mesh")
+    return float(np.concatenate(errors).mean())
