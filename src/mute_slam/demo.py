@@ -20,7 +20,9 @@ def main(argv: list[str] | None = None) -> int:
         metrics = json.loads(runs[-1].read_text())
         print(f"\ndemo done: {metrics['frames']} frames, ATE RMSE {metrics.get('ate_rmse_m', float('nan')) * 100:.2f} cm, "
               f"{metrics['submaps']} sub-map(s), {metrics['seconds_per_frame']:.2f} s/frame")
-        print(f"outputs: {runs[-1].parent} (trajectory/, metrics.json, config.yaml, TensorBoard events)")
+        print(f"outputs: {runs[-1].parent} (trajectory/, mesh/final.ply, metrics.json, eval.json, config.yaml, "
+              "TensorBoard events)")
+        print(f"reconstruction metrics: mute-slam eval {runs[-1].parent}")
         print("watch it: tensorboard --logdir runs")
     return code
 
