@@ -1,0 +1,80 @@
+"""Mesh extraction on an analytic field: the surface where it should be, one copy across overlapping
+sub-maps, nothing outside the observed region."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import torch
+
+from mute_slam.mesh import extract_mesh
+from mute_slam.mesh.extraction import whole_cubes
+from mute_slam.structures import Camera, Frame
+from mute_slam.system import MuteSLAM
+
+WALL_Z = 2.0
+TRUNCATION = 0.06
+
+
+def plane_field(x: torch.Tensor):
+    """TSDF of a wall at z = 2 facing a camera at the origin, and a colour that varies with x."""
+    tsdf = ((WALL_Z - x[:, 2]) / TRUNCATION).clamp(-1, 1)
+    rgb = torch.stack([(x[:, 0] + 2) / 4, torch.full_like(tsdf, 0.5), torch.full_like(tsdf, 0.25)], dim=1)
+    return tsdf, rgb.clamp(0, 1)
+
+
+@pytest.fixture
+def system():
+    system = MuteSLAM()
+    system.field = plane_field  # the learned field replaced by the analytic one
+    system.add_submap(torch.tensor([[-1.0, -1.0, 1.0], [0.23, 1.0, 3.0]]))
+    system.add_submap(torch.tensor([[-0.21, -1.0, 1.0], [1.0, 1.0, 3.0]]))  # overlaps the first in x
+    camera = Camera(64, 48, 40.0, 40.0, 31.5, 23.5)  # at 2 m it sees x in [-1.6, 1.6], y in [-1.2, 1.2]
+    frame = Frame(0, torch.zeros(48, 64, 3), torch.full((48, 64), WALL_Z), camera, torch.eye(4))
+    system.trajectory.record(frame, torch.eye(4))
+    system.keyframes.add(frame)
+    return system
+
+
+def test_plane_is_meshed_once_across_overlapping_submaps(system):
+    mesh = extract_mesh(system, voxel=0.05)
+    vertices = mesh.merged.vertices
+    assert len(mesh.merged.faces) > 500
+    assert np.abs(vertices[:, 2] - WALL_Z).max() < 1e-4
+    # Within both boxes (x, y in [-1, 1]): about the 2 m x 2 m of wall they cover, less a voxel-wide border.
+    assert 3.3 < mesh.merged.area < 4.0
+    assert np.all(np.abs(vertices[:, :2]) <= 1.0 + 1e-6)
+    # No duplicate faces or vertices where the boxes overlap.
+    assert len(np.unique(np.sort(mesh.merged.faces, axis=1), axis=0)) == len(mesh.merged.faces)
+    assert len(np.unique(np.round(vertices, 6), axis=0)) == len(vertices)
+    # The per-sub-map meshes split the same faces by owner (oldest wins: the first owns x < 0.23).
+    assert set(mesh.submaps) == {0, 1}
+    assert sum(len(p.faces) for p in mesh.submaps.values()) == len(mesh.merged.faces)
+    assert mesh.submaps[0].triangles_center[:, 0].max() < 0.23 + 0.05
+    assert mesh.submaps[1].triangles_center[:, 0].min() > 0.23 - 0.05
+    # Normals face the camera; colours come from the colour field.
+    assert (mesh.merged.face_normals[:, 2] < -0.99).all()
+    red = mesh.merged.visual.vertex_colors[:, 0] / 255.0
+    assert np.corrcoef(red, vertices[:, 0])[0, 1] > 0.99
+
+
+def test_nothing_outside_the_observed_region(system):
+    # The camera looks at only the left part of the wall now: x < -0.5 at 2 m.
+    system.keyframes.keyframes[0].depth[system.keyframes.keyframes[0].uv[:, 0] >= 12] = 0.0
+    kept = system.keyframes.keyframes[0].depth > 0
+    kf = system.keyframes.keyframes[0]
+    kf.uv, kf.rgb, kf.depth = kf.uv[kept], kf.rgb[kept], kf.depth[kept]
+    mesh = extract_mesh(system, voxel=0.05)
+    observed_x = ((12 - 31.5) / 40.0) * WALL_Z  # the right edge of the observed pixels, at the wall
+    assert len(mesh.merged.faces) > 50
+    assert mesh.merged.vertices[:, 0].max() < observed_x + 2 * 0.05 + 1e-6  # at most the 2-voxel band
+
+
+def test_whole_cubes_needs_all_eight_corners():
+    known = torch.ones(4, 4, 4, dtype=torch.bool)
+    known[2, 2, 2] = False
+    cubes = whole_cubes(known)
+    assert not cubes[3].any() and not cubes[:, 3].any() and not cubes[:, :, 3].any()  # no cube beyond the grid
+    for corner in [(1, 1, 1), (2, 2, 2), (1, 2, 1), (2, 1, 2)]:
+        assert not cubes[corner]  # every cube touching the unknown node
+    assert cubes[0, 0, 0] and int(cubes.sum()) == 27 - 8
