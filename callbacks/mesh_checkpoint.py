@@ -31,7 +31,9 @@ class MeshCheckpoint(L.Callback):
 
     @staticmethod
     def folder(trainer) -> Path | None:
-        return Path(trainer.log_dir) / "mesh" if trainer.log_dir and trainer.is_global_zero else None
+        if not (trainer.loggers and trainer.log_dir and trainer.is_global_zero):
+            return None  # no logger, no run folder (as for the other run outputs)
+        return Path(trainer.log_dir) / "mesh"
 
     def on_train_batch_end(self, trainer, pl_module, outputs, batch, batch_idx) -> None:
         folder = self.folder(trainer)

@@ -218,7 +218,8 @@ class MuteSLAM(L.LightningModule):
     def on_train_end(self) -> None:
         from mute_slam.run_outputs import write_run_outputs
 
-        if self.trainer.log_dir and self.trainer.is_global_zero:
+        # The run folder is the logger's; a Trainer without a logger (library use, tests) writes nothing.
+        if self.trainer.loggers and self.trainer.log_dir and self.trainer.is_global_zero:
             dataset = getattr(self.trainer.datamodule, "dataset", None)
             self.run_metrics = write_run_outputs(self.trainer.log_dir, self, getattr(dataset, "gt_mesh_path", None))
 

@@ -44,7 +44,7 @@ def test_hooks_fire_in_the_documented_order(tmp_path):
     recorder = Recorder()
     trainer = L.Trainer(
         max_epochs=1, accelerator="cpu", logger=False, enable_checkpointing=False, enable_progress_bar=False,
-        enable_model_summary=False, num_sanity_val_steps=0,
+        enable_model_summary=False, num_sanity_val_steps=0, default_root_dir=tmp_path,
         callbacks=[recorder, SubmapAllocation(threshold=0.99, expand=2.0), Keyframing(every=2, pixels=256)],
     )
     system = _tiny_system()
