@@ -16,6 +16,10 @@ trainer:
     - class_path: mute_slam.callbacks.FrameProgressBar
     - class_path: mute_slam.callbacks.MeshCheckpoint
       init_args: {every: 0, voxel: 0.02}
+    - class_path: mute_slam.callbacks.FrameCheckpoint
+      init_args: {every: 10}
+    - class_path: mute_slam.callbacks.TensorBoardMonitor
+      init_args: {image_every: 10}
 model:
   encoder:
     class_path: mute_slam.components.TriPlaneHashEncoder

@@ -6,10 +6,12 @@ import argparse
 import sys
 import warnings
 from importlib.metadata import entry_points
+from pathlib import Path
 
 _COMMANDS = {
     "fit": "run MUTE-SLAM on a sequence (mute-slam fit --config configs/<data set>.yaml)",
     "synth": "write a synthetic RGB-D sequence with ground truth in the Replica layout",
+    "mesh": "extract the mesh of a checkpoint (mute-slam mesh --ckpt PATH --voxel 0.02 --out FILE.ply)",
     "eval": "evaluate a run folder: ATE and, with a ground-truth mesh, reconstruction metrics (eval.json)",
 }
 ENTRY_POINT_GROUP = "mute_slam.components"
@@ -28,6 +30,35 @@ def load_plugins() -> list[str]:
     return loaded
 
 
+def latest_checkpoint(runs: Path) -> Path:
+    """``checkpoints/last.ckpt`` of the most recent run under ``runs`` (``<save_dir>/<name>``)."""
+    found = sorted(runs.glob("*/checkpoints/last.ckpt"), key=lambda p: p.stat().st_mtime)
+    if not found:
+        from mute_slam.errors import DataError
+
+        raise DataError(f"--ckpt_path last: no run under {runs} has checkpoints/last.ckpt (add FrameCheckpoint)")
+    return found[-1]
+
+
+def resolve_resume(config) -> None:
+    """``--ckpt_path last`` (or a checkpoint inside a run folder) continues that run in its own folder: the
+    checkpoint path is made explicit and the TensorBoard logger is pointed at the run's version."""
+    ckpt = config.get("ckpt_path")
+    logger = config.trainer.get("logger")
+    init = getattr(logger, "init_args", None)
+    if not ckpt or init is None or not hasattr(init, "save_dir"):
+        return
+    runs = Path(init.save_dir) / (init.get("name") or "lightning_logs")
+    path = latest_checkpoint(runs) if ckpt == "last" else Path(ckpt)
+    if not path.is_file():
+        from mute_slam.errors import DataError
+
+        raise DataError(f"--ckpt_path: checkpoint not found: {path}")
+    config.ckpt_path = str(path)
+    if path.parent.name == "checkpoints" and path.parent.parent.parent.resolve() == runs.resolve():
+        init.version = path.parent.parent.name
+
+
 def run_fit(argv: list[str]) -> int:
     from lightning.pytorch.cli import LightningCLI
 
@@ -40,6 +71,9 @@ def run_fit(argv: list[str]) -> int:
         def add_arguments_to_parser(self, parser) -> None:
             parser.add_lightning_class_args(SubmapAllocation, "submaps")
             parser.add_lightning_class_args(Keyframing, "keyframes")
+
+        def before_instantiate_classes(self) -> None:
+            resolve_resume(self.config[self.subcommand])
 
         def after_fit(self) -> None:
             metrics = getattr(self.model, "run_metrics", {})
@@ -85,6 +119,10 @@ def main(argv: list[str] | None = None) -> int:
             from mute_slam.synthetic.command import main as synth
 
             return synth(argv[1:])
+        if argv[0] == "mesh":
+            from mute_slam.mesh_command import main as mesh
+
+            return mesh(argv[1:])
         if argv[0] == "eval":
             from mute_slam.eval_command import main as evaluate
 

@@ -232,6 +232,7 @@ class MuteSLAM(L.LightningModule):
             "trajectory": self.trajectory.state_dict(),
             "loop": self.slam_loop.state_dict(),
             "generator": self.generator.get_state(),
+            "torch_rng": torch.get_rng_state(),  # the renderer's sample jitter
             "frame_seconds": list(self.frame_seconds),
         }
 
@@ -244,6 +245,8 @@ class MuteSLAM(L.LightningModule):
         self.trajectory.load_state_dict(state["trajectory"])
         self.slam_loop.load_state_dict(state["loop"])
         self.generator.set_state(state["generator"])
+        if "torch_rng" in state:
+            torch.set_rng_state(state["torch_rng"])
         self.frame_seconds = list(state["frame_seconds"])
 
     def parameter_count(self) -> int:

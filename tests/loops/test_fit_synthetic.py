@@ -91,3 +91,41 @@ def test_eval_command_reports_reconstruction_metrics(run):
     assert results["completion_ratio_1cm"] < results["completion_ratio_5cm"]
     assert 0 < results["depth_l1_m"] < 0.5
     assert results["reconstruction_protocol"]["samples_per_mesh"] == 50000
+
+
+def test_tensorboard_events_hold_the_monitor_scalars_images_and_mesh(run):
+    from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
+
+    folder, _ = run
+    events = EventAccumulator(str(folder), size_guidance={"scalars": 0, "images": 0, "tensors": 0})
+    events.Reload()
+    tags = events.Tags()
+
+    def steps(tag):
+        return [e.step for e in events.Scalars(tag)]
+
+    every_frame = list(range(FRAMES))
+    for tag in ("map/submaps", "map/keyframes", "map/parameters", "time/seconds_per_frame", "error/translation_m"):
+        assert steps(tag) == every_frame, tag
+    assert steps("error/ate_rmse_m") == every_frame[2:]  # from the third pose on (alignment needs three)
+    assert steps("tracking/loss_last") == every_frame[1:]  # frame 0 is not tracked (it starts at ground truth)
+    assert steps("mapping/loss_last") == [0, 5, 10]  # mapping every 5 frames
+    first, last = events.Scalars("tracking/loss_first"), events.Scalars("tracking/loss_min")
+    assert all(b.value <= a.value for a, b in zip(first, last))  # the best pose is never worse than the start
+    assert [e.step for e in events.Images("images/frame")] == [0, 10]
+    assert [e.step for e in events.Images("images/trajectory")][-1] == FRAMES - 1
+    assert {"mesh/final_VERTEX", "mesh/final_FACE", "mesh/final_COLOR"} <= set(tags["tensors"])
+
+
+def test_mesh_command_rebuilds_the_map_from_the_last_checkpoint(run, tmp_path):
+    folder, _ = run
+    out = tmp_path / "from_ckpt.ply"
+    done = subprocess.run([sys.executable, "-m", "mute_slam.cli", "mesh", "--ckpt",
+                           str(folder / "checkpoints" / "last.ckpt"), "--voxel", "0.02", "--out", str(out)],
+                          capture_output=True, text=True, check=False)
+    assert done.returncode == 0, done.stderr[-3000:]
+    rebuilt = trimesh.load(out, process=False)
+    final = trimesh.load(folder / "mesh" / "final.ply", process=False)
+    # The same map, the same grid: the same surface as the run's own final mesh.
+    assert len(rebuilt.faces) == len(final.faces)
+    assert np.abs(np.sort(rebuilt.vertices, axis=0) - np.sort(final.vertices, axis=0)).max() < 1e-5

@@ -1,0 +1,58 @@
+"""Checkpoints on a frame cadence (Lightning's ``global_step`` counts optimiser steps, not frames)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import lightning as L
+
+from mute_slam.atomic import atomic_write
+
+
+class FrameCheckpoint(L.Callback):
+    """Write ``checkpoints/last.ckpt`` every ``every`` frames and at the end, atomically (a kill at any moment
+    leaves the previous checkpoint intact); with ``keep`` > 0 also ``checkpoints/frame_%05d.ckpt``, keeping
+    the newest ``keep`` of them. Resume with ``mute-slam fit --config ... --ckpt_path last``.
+
+    A checkpoint holds the sub-maps (boxes and tables), decoders, optimiser state, poses, keyframes, loop
+    counters, random-number state and the position in the sequence.
+
+    Args:
+        every: frames between checkpoints.
+        keep: numbered checkpoints to keep besides ``last.ckpt``.
+    """
+
+    def __init__(self, every: int = 10, keep: int = 0) -> None:
+        if every < 1 or keep < 0:
+            raise ValueError(f"FrameCheckpoint needs every >= 1 and keep >= 0, got {every}, {keep}")
+        self.every, self.keep = every, keep
+
+    @staticmethod
+    def folder(trainer) -> Path | None:
+        if not (trainer.loggers and trainer.log_dir and trainer.is_global_zero):
+            return None
+        return Path(trainer.log_dir) / "checkpoints"
+
+    def on_fit_start(self, trainer, pl_module) -> None:
+        folder = self.folder(trainer)
+        if folder is not None and folder.is_dir():
+            for leftover in folder.glob(".*.ckpt"):  # a temporary file of a write that a kill interrupted
+                leftover.unlink()
+
+    def save(self, trainer, path: Path) -> None:
+        atomic_write(path, lambda tmp: trainer.save_checkpoint(tmp))
+
+    def on_train_batch_end(self, trainer, pl_module, outputs, batch, batch_idx) -> None:
+        folder = self.folder(trainer)
+        if folder is None or (batch.index + 1) % self.every:
+            return
+        if self.keep:
+            self.save(trainer, folder / f"frame_{batch.index:05d}.ckpt")
+            for old in sorted(folder.glob("frame_*.ckpt"))[: -self.keep]:
+                old.unlink()
+        self.save(trainer, folder / "last.ckpt")
+
+    def on_train_end(self, trainer, pl_module) -> None:
+        folder = self.folder(trainer)
+        if folder is not None:
+            self.save(trainer, folder / "last.ckpt")

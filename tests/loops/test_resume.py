@@ -1,0 +1,69 @@
+"""A `fit` killed with SIGKILL part-way through resumes from `last.ckpt` and ends where an uninterrupted run ends."""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+
+import numpy as np
+
+from conftest import REPO
+from mute_slam.trajectory_io import read_tum
+
+FRAMES = 12
+CALLBACKS = """trainer:
+  callbacks:
+    - class_path: mute_slam.callbacks.FrameCheckpoint
+      init_args: {every: 2, keep: 20}
+"""
+
+
+def _command(tmp, runs, *extra):
+    return [sys.executable, "-m", "mute_slam.cli", "fit", "--config", str(REPO / "configs" / "synthetic.yaml"),
+            "--config", str(tmp / "callbacks.yaml"), "--data.frames", str(FRAMES), "--data.width", "80",
+            "--data.height", "60", "--data.root", str(tmp / "cache"), "--model.mapping.first_iters", "10",
+            "--model.tracking.iters", "4", "--model.mapping.iters", "4", "--model.bundle_adjustment.every", "6",
+            "--model.bundle_adjustment.min_keyframes", "2", "--trainer.logger.init_args.save_dir", str(runs), *extra]
+
+
+def _finish(command, cwd):
+    done = subprocess.run(command, capture_output=True, text=True, cwd=cwd, check=False)
+    assert done.returncode == 0, done.stderr[-3000:]
+    return cwd / done.stdout.strip().splitlines()[-1].removeprefix("run folder: ")
+
+
+def test_sigkill_then_resume_matches_an_uninterrupted_run(tmp_path):
+    (tmp_path / "callbacks.yaml").write_text(CALLBACKS)
+    reference = _finish(_command(tmp_path, tmp_path / "reference"), tmp_path)
+
+    runs = tmp_path / "runs"
+    process = subprocess.Popen(_command(tmp_path, runs), cwd=tmp_path, stdout=subprocess.DEVNULL,
+                               stderr=subprocess.DEVNULL)
+    checkpoints = runs / "synthetic" / "version_0" / "checkpoints"
+    deadline = time.time() + 300
+    while not (checkpoints / "frame_00005.ckpt").exists():
+        assert process.poll() is None and time.time() < deadline, "the run ended before it could be killed"
+        time.sleep(0.02)
+    os.kill(process.pid, signal.SIGKILL)
+    assert process.wait() == -signal.SIGKILL
+    assert not (checkpoints.parent / "metrics.json").exists()  # killed part-way, not finished
+
+    resumed = _finish(_command(tmp_path, runs, "--ckpt_path", "last"), tmp_path)
+    assert resumed == checkpoints.parent  # the same run folder continues
+    assert sorted(p.name for p in (runs / "synthetic").iterdir()) == ["version_0"]
+    assert not list(checkpoints.glob(".*"))  # the temporary file of a write the kill interrupted is gone
+    metrics = json.loads((resumed / "metrics.json").read_text())
+    assert metrics["frames"] == FRAMES
+
+    stamps, poses = read_tum(resumed / "trajectory" / "estimated.tum")
+    ref_stamps, ref_poses = read_tum(reference / "trajectory" / "estimated.tum")
+    assert np.array_equal(stamps, np.arange(FRAMES)) and np.array_equal(ref_stamps, stamps)
+    # Same seed, restored random-number state and optimiser state: the continuation repeats the computation.
+    # Tolerance 1e-4 m: the compiled kernel's parallel gradient accumulation may order float additions
+    # differently between processes (measured difference: see the closing note of the change).
+    difference = np.abs(poses[:, :3, 3] - ref_poses[:, :3, 3]).max()
+    assert difference < 1e-4, difference
