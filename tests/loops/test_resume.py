@@ -18,7 +18,7 @@ FRAMES = 12
 CALLBACKS = """trainer:
   callbacks:
     - class_path: mute_slam.callbacks.FrameCheckpoint
-      init_args: {every: 2, keep: 20}
+      init_args: {every: 2, keep: 1}
 """
 
 
@@ -30,8 +30,15 @@ def _command(tmp, runs, *extra):
             "--model.bundle_adjustment.min_keyframes", "2", "--trainer.logger.init_args.save_dir", str(runs), *extra]
 
 
+# One thread: the compiled kernel's parallel gradient accumulation orders float additions differently from
+# run to run (two uninterrupted 2-thread runs differed by 1e-4 m at frame 4 and 2.5 cm by frame 8, as small
+# differences flip which tracking iterate is best); single-threaded runs are bit-identical, so the resumed run
+# must be too.
+ENV = {**os.environ, "OMP_NUM_THREADS": "1"}
+
+
 def _finish(command, cwd):
-    done = subprocess.run(command, capture_output=True, text=True, cwd=cwd, check=False)
+    done = subprocess.run(command, capture_output=True, text=True, cwd=cwd, check=False, env=ENV)
     assert done.returncode == 0, done.stderr[-3000:]
     return cwd / done.stdout.strip().splitlines()[-1].removeprefix("run folder: ")
 
@@ -42,10 +49,14 @@ def test_sigkill_then_resume_matches_an_uninterrupted_run(tmp_path):
 
     runs = tmp_path / "runs"
     process = subprocess.Popen(_command(tmp_path, runs), cwd=tmp_path, stdout=subprocess.DEVNULL,
-                               stderr=subprocess.DEVNULL)
+                               stderr=subprocess.DEVNULL, env=ENV)
     checkpoints = runs / "synthetic" / "version_0" / "checkpoints"
     deadline = time.time() + 300
-    while not (checkpoints / "frame_00005.ckpt").exists():
+
+    def newest_frame():
+        return max((int(p.stem.removeprefix("frame_")) for p in checkpoints.glob("frame_*.ckpt")), default=-1)
+
+    while newest_frame() < 5:
         assert process.poll() is None and time.time() < deadline, "the run ended before it could be killed"
         time.sleep(0.02)
     os.kill(process.pid, signal.SIGKILL)
@@ -62,8 +73,6 @@ def test_sigkill_then_resume_matches_an_uninterrupted_run(tmp_path):
     stamps, poses = read_tum(resumed / "trajectory" / "estimated.tum")
     ref_stamps, ref_poses = read_tum(reference / "trajectory" / "estimated.tum")
     assert np.array_equal(stamps, np.arange(FRAMES)) and np.array_equal(ref_stamps, stamps)
-    # Same seed, restored random-number state and optimiser state: the continuation repeats the computation.
-    # Tolerance 1e-4 m: the compiled kernel's parallel gradient accumulation may order float additions
-    # differently between processes (measured difference: see the closing note of the change).
-    difference = np.abs(poses[:, :3, 3] - ref_poses[:, :3, 3]).max()
-    assert difference < 1e-4, difference
+    # Same seed, restored random-number and optimiser state, one thread: the continuation repeats the
+    # computation exactly (the TUM files hold 9 decimals; they are equal to the last one).
+    assert np.array_equal(poses, ref_poses), np.abs(poses[:, :3, 3] - ref_poses[:, :3, 3]).max()
