@@ -2,14 +2,29 @@
 
 from __future__ import annotations
 
+import contextlib
 from typing import Iterable
 
 import torch
 
+_flushing = False
+
 
 def configure_cpu() -> None:
     """Flush denormals to zero (volume rendering underflows into them and they cost ~2x on CPU)."""
-    torch.set_flush_denormal(True)
+    global _flushing
+    _flushing = bool(torch.set_flush_denormal(True))
+
+
+@contextlib.contextmanager
+def ieee_denormals():
+    """Plain IEEE arithmetic for code that breaks under flush-to-zero (scipy's cKDTree segfaults building a
+    tree of 200k mesh samples with it on)."""
+    torch.set_flush_denormal(False)
+    try:
+        yield
+    finally:
+        torch.set_flush_denormal(_flushing)
 
 
 def make_adam(params: Iterable, **kwargs) -> torch.optim.Adam:

@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import subprocess
+import sys
+
 import numpy as np
 import pytest
 import trimesh
@@ -80,3 +83,19 @@ def test_culling_splits_large_faces_so_a_partly_seen_wall_stays():
     culled = cull_mesh(wall, [view], max_edge=0.05)
     # What remains is the seen patch, about the frustum's 3.2 m x 2.4 m footprint at 2 m.
     assert culled.area == pytest.approx(3.2 * 2.4, rel=0.1)
+
+
+def test_metrics_survive_flush_to_zero_on_the_synthetic_room():
+    # mute_slam turns flush-to-zero on at import; scipy's cKDTree segfaulted building a tree of 200k samples
+    # of the synthetic room's mesh with it on. A subprocess, so a crash fails this test, not the whole run.
+    script = (
+        "import mute_slam, torch\n"
+        "from mute_slam.synthetic.scene import build_room\n"
+        "from mute_slam.metrics.reconstruction import reconstruction_metrics\n"
+        "assert torch.set_flush_denormal(True)\n"
+        "room = build_room(0).mesh()\n"
+        "print(reconstruction_metrics(room, room, samples=200_000, seed=1).completion_ratio_5cm)\n"
+    )
+    done = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, check=False)
+    assert done.returncode == 0, (done.returncode, done.stderr[-2000:])
+    assert float(done.stdout.strip()) > 0.99

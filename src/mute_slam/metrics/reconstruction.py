@@ -7,6 +7,8 @@ from dataclasses import asdict, dataclass
 import numpy as np
 import trimesh
 
+from mute_slam.runtime import ieee_denormals
+
 
 @dataclass
 class ReconstructionMetrics:
@@ -37,7 +39,8 @@ def reconstruction_metrics(predicted: trimesh.Trimesh, ground_truth: trimesh.Tri
 
     pred = sample_surface(predicted, samples, seed)
     gt = sample_surface(ground_truth, samples, seed + 1)
-    to_gt = cKDTree(gt).query(pred, workers=-1)[0]
-    to_pred = cKDTree(pred).query(gt, workers=-1)[0]
+    with ieee_denormals():
+        to_gt = cKDTree(gt).query(pred, workers=-1)[0]
+        to_pred = cKDTree(pred).query(gt, workers=-1)[0]
     return ReconstructionMetrics(float(to_gt.mean()), float(to_pred.mean()), float((to_pred < 0.05).mean()),
                                  float((to_pred < 0.01).mean()))
