@@ -47,7 +47,7 @@ class TensorBoardMonitor(SLAMCallback):
         mesh_voxel: marching-cubes voxel of the final mesh when no ``mesh/final.ply`` was written.
     """
 
-    def __init__(self, image_every: int = 20, render_width: int = 96, mesh_voxel: float = 0.04) -> None:
+    def __init__(self, image_every: int = 20, render_width: int = 128, mesh_voxel: float = 0.04) -> None:
         self.image_every, self.render_width, self.mesh_voxel = image_every, render_width, mesh_voxel
         self._warned = False
 
