@@ -44,6 +44,11 @@ class RenderOutput:
             if tuple(getattr(self, name).shape) != shape:
                 raise ValueError(f"RenderOutput.{name} has shape {tuple(getattr(self, name).shape)}, expected {shape}")
 
+    def select(self, keep: torch.Tensor) -> RenderOutput:
+        """The rays where ``keep`` (R,) is True."""
+        return RenderOutput(self.rgb[keep], self.depth[keep], self.weights[keep], self.z[keep], self.tsdf[keep],
+                            self.truncation)
+
 
 @dataclass(frozen=True)
 class Camera:

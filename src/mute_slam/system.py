@@ -97,14 +97,24 @@ class MuteSLAM(L.LightningModule):
     def render(self, origins: torch.Tensor, directions: torch.Tensor, depth: torch.Tensor) -> RenderOutput:
         return self.renderer(origins, directions, depth, self.field)
 
-    def objective(self, losses, origins, directions, rgb, depth) -> torch.Tensor | None:
-        """Sum of ``losses`` over the rays whose far bound lies inside a sub-map (None if no ray does)."""
+    def objective(self, losses, origins, directions, rgb, depth, outlier_factor: float = 0.0) -> torch.Tensor | None:
+        """Sum of ``losses`` over the rays whose far bound lies inside a sub-map (None if no ray does).
+
+        With ``outlier_factor`` > 0, rays whose rendered depth misses the measured one by that many times the
+        median miss are left out (the reference tracker's rule, 20x): rays into space the map has not learned
+        yet, or onto moving or badly measured surfaces, would otherwise drag the pose.
+        """
         far = origins + (depth * getattr(self.renderer, "far_factor", 1.0))[:, None] * directions
         keep = self.multimap.route(far) >= 0
         if not bool(keep.any()):
             return None
         origins, directions, rgb, depth = origins[keep], directions[keep], rgb[keep], depth[keep]
         output = self.render(origins, directions, depth)
+        if outlier_factor > 0:
+            miss = (output.depth.detach() - depth).abs()
+            inlier = miss < outlier_factor * miss.median()
+            if bool(inlier.any()):
+                output, rgb, depth = output.select(inlier), rgb[inlier], depth[inlier]
         return sum(loss(output, rgb, depth) for loss in losses)
 
     def map_parameters(self) -> list[torch.nn.Parameter]:

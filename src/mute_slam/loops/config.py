@@ -17,6 +17,8 @@ class TrackingConfig:
         border: pixels this close to the image edge are never sampled.
         constant_velocity: start from the paper's constant-velocity pose (else the previous pose).
         lr_decay: the learning rates decay exponentially to this fraction by the last iteration (1 = off).
+        outlier_factor: rays whose depth error exceeds this many times the median are left out (reference
+            code: 20; 0 = keep all).
     """
 
     iters: int = 10
@@ -26,6 +28,7 @@ class TrackingConfig:
     lr_decay: float = 0.1
     border: int = 20
     constant_velocity: bool = True
+    outlier_factor: float = 20.0
 
 
 @dataclass

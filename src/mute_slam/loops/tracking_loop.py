@@ -53,7 +53,8 @@ class TrackingLoop(Loop):
         origins, directions = pixel_rays(uv, frame.camera, pose)
         rgb, depth = frame.rgb[uv[:, 1], uv[:, 0]], frame.depth[uv[:, 1], uv[:, 0]]
         with system.deterministic_rendering():
-            loss = system.objective(system.tracking_losses, origins, directions, rgb, depth)
+            loss = system.objective(system.tracking_losses, origins, directions, rgb, depth,
+                                    self.config.outlier_factor)
         if loss is None:
             return
         value = float(loss.detach())
