@@ -8,6 +8,8 @@ import warnings
 from importlib.metadata import entry_points
 from pathlib import Path
 
+from mute_slam.errors import DataError
+
 _COMMANDS = {
     "fit": "run MUTE-SLAM on a sequence (mute-slam fit --config configs/<data set>.yaml)",
     "synth": "write a synthetic RGB-D sequence with ground truth in the Replica layout",
@@ -34,8 +36,6 @@ def latest_checkpoint(runs: Path) -> Path:
     """``checkpoints/last.ckpt`` of the most recent run under ``runs`` (``<save_dir>/<name>``)."""
     found = sorted(runs.glob("*/checkpoints/last.ckpt"), key=lambda p: p.stat().st_mtime)
     if not found:
-        from mute_slam.errors import DataError
-
         raise DataError(f"--ckpt_path last: no run under {runs} has checkpoints/last.ckpt (add FrameCheckpoint)")
     return found[-1]
 
@@ -51,8 +51,6 @@ def resolve_resume(config) -> None:
     runs = Path(init.save_dir) / (init.get("name") or "lightning_logs")
     path = latest_checkpoint(runs) if ckpt == "last" else Path(ckpt)
     if not path.is_file():
-        from mute_slam.errors import DataError
-
         raise DataError(f"--ckpt_path: checkpoint not found: {path}")
     config.ckpt_path = str(path)
     if path.parent.name == "checkpoints" and path.parent.parent.parent.resolve() == runs.resolve():
@@ -112,8 +110,6 @@ def main(argv: list[str] | None = None) -> int:
     if not argv or argv[0] not in _COMMANDS:
         _parser().parse_args(argv or ["--help"])
         return 0
-    from mute_slam.errors import DataError
-
     try:
         if argv[0] == "synth":
             from mute_slam.synthetic.command import main as synth
