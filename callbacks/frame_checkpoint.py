@@ -40,7 +40,7 @@ class FrameCheckpoint(L.Callback):
                 leftover.unlink()
 
     def save(self, trainer, path: Path) -> None:
-        atomic_write(path, lambda tmp: trainer.save_checkpoint(tmp))
+        atomic_write(path, lambda tmp: trainer.save_checkpoint(tmp, weights_only=False))  # the full state
 
     def on_train_batch_end(self, trainer, pl_module, outputs, batch, batch_idx) -> None:
         folder = self.folder(trainer)
