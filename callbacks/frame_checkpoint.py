@@ -6,7 +6,7 @@ from pathlib import Path
 
 import lightning as L
 
-from mute_slam.atomic import atomic_write
+from mute_slam.atomic import atomic_write, remove_stale_temporaries
 
 
 class FrameCheckpoint(L.Callback):
@@ -35,9 +35,8 @@ class FrameCheckpoint(L.Callback):
 
     def on_fit_start(self, trainer, pl_module) -> None:
         folder = self.folder(trainer)
-        if folder is not None and folder.is_dir():
-            for leftover in folder.glob(".*.ckpt"):  # a temporary file of a write that a kill interrupted
-                leftover.unlink()
+        if folder is not None:
+            remove_stale_temporaries(folder, ".ckpt")
 
     def save(self, trainer, path: Path) -> None:
         atomic_write(path, lambda tmp: trainer.save_checkpoint(tmp, weights_only=False))  # the full state

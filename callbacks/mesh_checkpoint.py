@@ -6,7 +6,7 @@ from pathlib import Path
 
 import lightning as L
 
-from mute_slam.atomic import atomic_write
+from mute_slam.atomic import atomic_write, remove_stale_temporaries
 from mute_slam.mesh import extract_mesh
 
 
@@ -34,6 +34,11 @@ class MeshCheckpoint(L.Callback):
         if not (trainer.loggers and trainer.log_dir and trainer.is_global_zero):
             return None  # no logger, no run folder (as for the other run outputs)
         return Path(trainer.log_dir) / "mesh"
+
+    def on_fit_start(self, trainer, pl_module) -> None:
+        folder = self.folder(trainer)
+        if folder is not None:
+            remove_stale_temporaries(folder, ".ply")
 
     def on_train_batch_end(self, trainer, pl_module, outputs, batch, batch_idx) -> None:
         folder = self.folder(trainer)

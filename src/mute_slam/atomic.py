@@ -25,6 +25,15 @@ def atomic_write(path: str | Path, write: Callable[[Path], None]) -> Path:
     return path
 
 
+def remove_stale_temporaries(folder: str | Path, suffix: str) -> None:
+    """Delete the temporary files (``.<name>.*<suffix>``) of writes that a kill interrupted; call it when a run
+    (re)starts, as the only writer of ``folder``."""
+    folder = Path(folder)
+    if folder.is_dir():
+        for leftover in folder.glob(f".*{suffix}"):
+            leftover.unlink()
+
+
 def atomic_write_text(path: str | Path, text: str) -> Path:
     return atomic_write(path, lambda tmp: tmp.write_text(text))
 

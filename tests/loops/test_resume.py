@@ -19,6 +19,8 @@ CALLBACKS = """trainer:
   callbacks:
     - class_path: mute_slam.callbacks.FrameCheckpoint
       init_args: {every: 2, keep: 1}
+    - class_path: mute_slam.callbacks.MeshCheckpoint
+      init_args: {every: 4, voxel: 0.1, per_submap: false}
 """
 
 
@@ -67,6 +69,8 @@ def test_sigkill_then_resume_matches_an_uninterrupted_run(tmp_path):
     assert resumed == checkpoints.parent  # the same run folder continues
     assert sorted(p.name for p in (runs / "synthetic").iterdir()) == ["version_0"]
     assert not list(checkpoints.glob(".*"))  # the temporary file of a write the kill interrupted is gone
+    meshes = sorted(p.name for p in (resumed / "mesh").iterdir())
+    assert meshes == ["final.ply", "frame_00003.ply", "frame_00007.ply", "frame_00011.ply"]
     metrics = json.loads((resumed / "metrics.json").read_text())
     assert metrics["frames"] == FRAMES
 
