@@ -11,8 +11,6 @@ from mute_slam.data.base import (
     FrameDataset,
     image_size,
     list_frames,
-    read_color,
-    read_depth,
     require_dir,
 )
 from mute_slam.structures import Camera
@@ -75,13 +73,3 @@ class ApartmentDataset(FrameDataset):
             self.poses = read_open3d_log(log)
             if len(self.poses) < len(self.color_paths):
                 raise DataError(f"{log}: {len(self.poses)} poses for {len(self.color_paths)} frames")
-
-    def raw_length(self) -> int:
-        return len(self.color_paths)
-
-    def read(self, raw_index: int):
-        size = (self.camera.width, self.camera.height)
-        rgb = read_color(self.color_paths[raw_index], size)
-        depth = read_depth(self.depth_paths[raw_index], self.depth_scale, size)
-        pose = None if self.poses is None else self.poses[raw_index]
-        return rgb, depth, self.camera, pose, None

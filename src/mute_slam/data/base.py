@@ -183,14 +183,33 @@ class FrameDataset(Dataset):
         self.crop_edge = int(crop_edge)
         self._scale_checked = False
 
-    # What a reader provides.
+    # What a reader provides: lists of colour and depth files, the camera, and poses / time stamps (or None);
+    # read() below serves them. Readers whose files are not one per frame override raw_length() and read().
+    color_paths: list[Path]
+    depth_paths: list[Path]
+    camera: Camera
+    poses: np.ndarray | None = None
+    timestamps: np.ndarray | None = None
+    color_to_depth_size = False  # resize colour to the camera (depth) size instead of requiring that size
+    invalid_depth: tuple[int, ...] = ()  # raw depth values that mean "no measurement", besides 0
+
     def raw_length(self) -> int:
         """Number of frames on disk."""
-        raise NotImplementedError
+        return len(self.depth_paths)
+
+    def prepare_color(self, rgb: np.ndarray) -> np.ndarray:
+        """Per-data-set colour correction (TUM: undistortion); none by default."""
+        return rgb
 
     def read(self, raw_index: int) -> tuple[np.ndarray, np.ndarray, Camera, np.ndarray | None, float | None]:
         """(rgb uint8 (H, W, 3), depth metres (H, W), camera, pose (4, 4) or None, timestamp or None)."""
-        raise NotImplementedError
+        size = (self.camera.width, self.camera.height)
+        path = self.color_paths[raw_index]
+        rgb = resize_color(read_color(path), size) if self.color_to_depth_size else read_color(path, size)
+        depth = read_depth(self.depth_paths[raw_index], self.depth_scale, size, self.invalid_depth)
+        pose = None if self.poses is None else self.poses[raw_index]
+        stamp = None if self.timestamps is None else float(self.timestamps[raw_index])
+        return self.prepare_color(rgb), depth, self.camera, pose, stamp
 
     @property
     def gt_mesh_path(self) -> Path | None:

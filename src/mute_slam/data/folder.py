@@ -9,12 +9,9 @@ from mute_slam.data.base import (
     DataError,
     FrameDataset,
     list_frames,
-    read_color,
-    read_depth,
     read_pose_lines,
     require_dir,
     require_file,
-    resize_color,
 )
 from mute_slam.structures import Camera
 
@@ -49,6 +46,8 @@ class FolderDataset(FrameDataset):
         stride, max_frames, resize, crop_edge: see :class:`FrameDataset`.
     """
 
+    color_to_depth_size = True
+
     def __init__(self, root: str | Path, stride: int = 1, max_frames: int | None = None,
                  resize: tuple[int, int] | None = None, crop_edge: int = 0) -> None:
         super().__init__(stride, max_frames, resize, crop_edge)
@@ -60,13 +59,3 @@ class FolderDataset(FrameDataset):
         )
         poses = self.root / "poses.txt"
         self.poses = read_pose_lines(poses, len(self.color_paths)) if poses.is_file() else None
-
-    def raw_length(self) -> int:
-        return len(self.color_paths)
-
-    def read(self, raw_index: int):
-        size = (self.camera.width, self.camera.height)
-        rgb = resize_color(read_color(self.color_paths[raw_index]), size)
-        depth = read_depth(self.depth_paths[raw_index], self.depth_scale, size)
-        pose = None if self.poses is None else self.poses[raw_index]
-        return rgb, depth, self.camera, pose, None

@@ -9,8 +9,6 @@ from mute_slam.data.base import (
     DataError,
     FrameDataset,
     list_frames,
-    read_color,
-    read_depth,
     read_pose_lines,
     require_dir,
 )
@@ -69,15 +67,6 @@ class ReplicaDataset(FrameDataset):
         found = read_cam_params(self.root)
         self.camera, self.depth_scale = found if found else (camera or REPLICA_CAMERA, depth_scale)
         self.poses = read_pose_lines(self.root / "traj.txt", len(self.color_paths))
-
-    def raw_length(self) -> int:
-        return len(self.color_paths)
-
-    def read(self, raw_index: int):
-        size = (self.camera.width, self.camera.height)
-        rgb = read_color(self.color_paths[raw_index], size)
-        depth = read_depth(self.depth_paths[raw_index], self.depth_scale, size)
-        return rgb, depth, self.camera, self.poses[raw_index], None
 
     @property
     def gt_mesh_path(self) -> Path | None:

@@ -11,11 +11,8 @@ from mute_slam.data.base import (
     FrameDataset,
     image_size,
     list_frames,
-    read_color,
-    read_depth,
     read_matrix,
     require_dir,
-    resize_color,
 )
 from mute_slam.structures import Camera
 
@@ -38,6 +35,8 @@ class ScanNetDataset(FrameDataset):
         root: the scene folder.
         stride, max_frames, resize, crop_edge: see :class:`FrameDataset` (the peers use crop_edge 10).
     """
+
+    color_to_depth_size = True
 
     def __init__(self, root: str | Path, depth_scale: float = SCANNET_DEPTH_SCALE, stride: int = 1,
                  max_frames: int | None = None, resize: tuple[int, int] | None = None, crop_edge: int = 0) -> None:
@@ -69,13 +68,3 @@ class ScanNetDataset(FrameDataset):
                 raise DataError(f"pose file missing for frame {color.name}: {folder / (color.stem + '.txt')}")
             poses.append(read_matrix(paths[color.stem]))
         return np.stack(poses)
-
-    def raw_length(self) -> int:
-        return len(self.color_paths)
-
-    def read(self, raw_index: int):
-        size = (self.camera.width, self.camera.height)
-        rgb = resize_color(read_color(self.color_paths[raw_index]), size)
-        depth = read_depth(self.depth_paths[raw_index], self.depth_scale, size)
-        pose = None if self.poses is None else self.poses[raw_index]
-        return rgb, depth, self.camera, pose, None

@@ -11,8 +11,6 @@ from mute_slam.data.base import (
     FrameDataset,
     image_size,
     numeric_sorted,
-    read_color,
-    read_depth,
     read_matrix,
     require_dir,
 )
@@ -51,6 +49,8 @@ class SevenScenesDataset(FrameDataset):
         stride, max_frames, resize, crop_edge: see :class:`FrameDataset`.
     """
 
+    invalid_depth = (SEVEN_SCENES_INVALID_DEPTH,)
+
     def __init__(self, root: str | Path, depth_scale: float = SEVEN_SCENES_DEPTH_SCALE, stride: int = 1,
                  max_frames: int | None = None, resize: tuple[int, int] | None = None, crop_edge: int = 0) -> None:
         super().__init__(stride, max_frames, resize, crop_edge)
@@ -78,13 +78,3 @@ class SevenScenesDataset(FrameDataset):
             if candidate.is_file():
                 self.camera = read_intrinsics_file(candidate, *size)
                 break
-
-    def raw_length(self) -> int:
-        return len(self.depth_paths)
-
-    def read(self, raw_index: int):
-        size = (self.camera.width, self.camera.height)
-        rgb = read_color(self.color_paths[raw_index], size)
-        depth = read_depth(self.depth_paths[raw_index], self.depth_scale, size, invalid=(SEVEN_SCENES_INVALID_DEPTH,))
-        pose = None if self.poses is None else self.poses[raw_index]
-        return rgb, depth, self.camera, pose, None

@@ -11,8 +11,6 @@ from mute_slam.data.base import (
     DataError,
     FrameDataset,
     image_size,
-    read_color,
-    read_depth,
     require_dir,
     require_file,
 )
@@ -130,17 +128,10 @@ class TUMDataset(FrameDataset):
             dist = tuple(distortion) or None
         return camera, dist
 
-    def raw_length(self) -> int:
-        return len(self.color_paths)
-
-    def read(self, raw_index: int):
+    def prepare_color(self, rgb: np.ndarray) -> np.ndarray:
         import cv2
 
-        size = (self.camera.width, self.camera.height)
-        rgb = read_color(self.color_paths[raw_index], size)
-        if self.distortion is not None:
-            # Colour only, as the peers do: TUM depth is registered, not raw.
-            rgb = cv2.undistort(rgb, self.camera.matrix(), np.asarray(self.distortion))
-        depth = read_depth(self.depth_paths[raw_index], self.depth_scale, size)
-        pose = None if self.poses is None else self.poses[raw_index]
-        return rgb, depth, self.camera, pose, self.timestamps[raw_index]
+        if self.distortion is None:
+            return rgb
+        # Colour only, as the peers do: TUM depth is registered, not raw.
+        return cv2.undistort(rgb, self.camera.matrix(), np.asarray(self.distortion))
