@@ -26,7 +26,7 @@ model:
   renderer:
     class_path: mute_slam.components.TSDFRenderer
     init_args: {n_stratified: 32, n_surface: 12, truncation: 0.06, beta: 25.0}
-  tracking: {iters: 10, rays: 1000, border: 20}
+  tracking: {iters: 10, rays: 1000, border: 20, lr_translation: 0.0015, lr_rotation: 0.0025}
   mapping: {every: 5, iters: 10, rays: 2000, window: 10, first_iters: 100}
   bundle_adjustment: {enabled: true, every: 20, keyframes: 40, iters: 10, rays: 4000}
 submaps: {threshold: 0.25, expand: 2.5}

@@ -12,8 +12,11 @@ class TrackingConfig:
     Args:
         iters: optimisation iterations per frame.
         rays: N_cam, pixels sampled per iteration.
-        lr_rotation: Adam learning rate of the quaternion.
-        lr_translation: Adam learning rate of the translation (m).
+        lr_rotation: Adam learning rate of the quaternion (reference code, Replica: 1e-3).
+        lr_translation: Adam learning rate of the translation in metres (reference code, Replica: 2e-3).
+            Adam's first step moves every coordinate by about the learning rate, so larger rates kick a good
+            constant-velocity guess centimetres away (measured on the synthetic room: 1e-2 / 5e-3 gave
+            8.9 cm ATE over 200 frames, these 4.9 cm).
         border: pixels this close to the image edge are never sampled.
         constant_velocity: start from the paper's constant-velocity pose (else the previous pose).
         lr_decay: the learning rates decay exponentially to this fraction by the last iteration (1 = off).
@@ -23,8 +26,8 @@ class TrackingConfig:
 
     iters: int = 10
     rays: int = 1000
-    lr_rotation: float = 5e-3
-    lr_translation: float = 1e-2
+    lr_rotation: float = 1e-3
+    lr_translation: float = 2e-3
     lr_decay: float = 0.1
     border: int = 20
     constant_velocity: bool = True
