@@ -1,0 +1,69 @@
+"""Tracking on an exact map: the default tracker keeps an exact guess (too large Adam rates kicked it
+centimetres away on the synthetic room) and halves a typical constant-velocity miss in its ten iterations."""
+
+from __future__ import annotations
+
+import torch
+
+from mute_slam.components import TSDFRenderer
+from mute_slam.geometry import pixel_rays
+from mute_slam.loops.config import TrackingConfig
+from mute_slam.loops.tracking_loop import TrackingLoop
+from mute_slam.structures import Camera, Frame
+from mute_slam.system import MuteSLAM
+
+TRUNCATION = 0.06
+# A room corner: walls at z = 2 and x = 1, floor at y = 0.8 (OpenCV axes, y down); every translation shows.
+PLANES = torch.tensor([[0.0, 0.0, -1.0, 2.0], [-1.0, 0.0, 0.0, 1.0], [0.0, -1.0, 0.0, 0.8]])
+
+
+def corner_sdf(x: torch.Tensor) -> torch.Tensor:
+    return (x @ PLANES[:, :3].T + PLANES[:, 3]).min(dim=1).values
+
+
+def texture(x: torch.Tensor) -> torch.Tensor:
+    wave = 0.5 + 0.25 * torch.sin(9.0 * x) + 0.2 * torch.sin(23.0 * x.roll(1, dims=1))
+    return wave.clamp(0, 1)
+
+
+def corner_field(x: torch.Tensor):
+    return (corner_sdf(x) / TRUNCATION).clamp(-1, 1), texture(x)
+
+
+def render_frame(pose: torch.Tensor) -> Frame:
+    camera = Camera(width=80, height=60, fx=60.0, fy=60.0, cx=39.5, cy=29.5)
+    v, u = torch.meshgrid(torch.arange(60), torch.arange(80), indexing="ij")
+    uv = torch.stack([u.flatten(), v.flatten()], dim=1)
+    origins, directions = pixel_rays(uv, camera, pose)
+    # Ray-plane hits (the corner is convex from inside: the nearest positive hit is the surface).
+    normals, offsets = PLANES[:, :3], PLANES[:, 3]
+    t = -(origins @ normals.T + offsets) / (directions @ normals.T)
+    t = torch.where(t > 0, t, torch.full_like(t, float("inf"))).min(dim=1).values
+    z_axis = pose[:3, 2]
+    depth = t * (directions @ z_axis)  # along the optical axis
+    rgb = texture(origins + t[:, None] * directions)
+    return Frame(index=1, rgb=rgb.reshape(60, 80, 3), depth=depth.reshape(60, 80), camera=camera, pose=pose)
+
+
+def track(config: TrackingConfig, offset: torch.Tensor) -> float:
+    system = MuteSLAM(renderer=TSDFRenderer(beta=25.0, learnable_beta=False))
+    system.field = corner_field
+    system.add_submap(torch.tensor([[-3.0, -3.0, -1.0], [1.5, 1.5, 3.0]]))
+    truth = torch.eye(4)
+    truth[:3, 3] = torch.tensor([0.1, -0.1, 0.3])
+    guess = truth.clone()
+    guess[:3, 3] += offset
+    loop = TrackingLoop(config)
+    loop.setup(system, render_frame(truth), guess)
+    with system.frozen_map():
+        pose = loop.run()
+    return float((pose[:3, 3] - truth[:3, 3]).norm())
+
+
+def test_tracker_keeps_a_good_guess_and_closes_in_on_a_missed_one():
+    assert track(TrackingConfig(rays=500), torch.zeros(3)) < 0.001
+    offset = torch.tensor([0.004, -0.003, 0.003])  # 5.8 mm: a typical constant-velocity miss
+    settled = track(TrackingConfig(rays=500), offset)
+    assert settled < 0.5 * offset.norm(), settled
+    # A tracker that does not move (no iterations) keeps the whole miss.
+    assert abs(track(TrackingConfig(rays=500, iters=0), offset) - offset.norm()) < 1e-6
