@@ -1,5 +1,7 @@
 # MUTE-SLAM on the embedded synthetic room (the default data; generated on first use, cached).
-# CPU budgets: tracking 10 x 1000 rays, mapping 10 x 2000 rays every 5 frames (the paper's Replica budgets).
+# Budgets: tracking 10 x 1000 rays (the paper's Replica budget), mapping 20 x 2000 rays every 5 frames (twice
+# the paper's 10 iterations: with 10 the map is still under-fitted where tracking needs it and biases the pose;
+# measured over 200 frames, one thread, seed 0: ATE RMSE 4.9 cm with 10, 1.5 cm with 20, ~23 % more time).
 seed_everything: 0
 trainer:
   accelerator: cpu
@@ -30,7 +32,7 @@ model:
     # rendered-depth bias (measured on the synthetic room) that tracking inherits.
     init_args: {n_stratified: 32, n_surface: 8, truncation: 0.06, beta: 25.0}
   tracking: {iters: 10, rays: 1000}
-  mapping: {every: 5, iters: 10, rays: 2000, window: 20, first_iters: 100}
+  mapping: {every: 5, iters: 20, rays: 2000, window: 20, first_iters: 100}
   bundle_adjustment: {enabled: true, every: 20, keyframes: 40, iters: 10, rays: 4000}
 submaps: {threshold: 0.25, expand: 1.5}
 keyframes: {every: 5}

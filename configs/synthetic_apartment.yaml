@@ -1,4 +1,5 @@
 # MUTE-SLAM on the synthetic three-room apartment (about 9.5 x 8 m: needs several sub-maps).
+# Mapping 20 iterations every 5 frames, as the room config and for the same reason (see synthetic.yaml).
 seed_everything: 0
 trainer:
   accelerator: cpu
@@ -24,7 +25,7 @@ model:
     class_path: mute_slam.components.TSDFRenderer
     init_args: {n_stratified: 32, n_surface: 12, truncation: 0.06, beta: 25.0}
   tracking: {iters: 10, rays: 1000}
-  mapping: {every: 5, iters: 10, rays: 2000, window: 10, first_iters: 100}
+  mapping: {every: 5, iters: 20, rays: 2000, window: 10, first_iters: 100}
   bundle_adjustment: {enabled: true, every: 20, keyframes: 40, iters: 10, rays: 4000}
 submaps: {threshold: 0.25, expand: 1.0}
 keyframes: {every: 10}
