@@ -7,6 +7,7 @@ from pathlib import Path
 import lightning as L
 
 from mute_slam.atomic import atomic_write, remove_stale_temporaries
+from mute_slam.run_outputs import run_folder
 
 
 class FrameCheckpoint(L.Callback):
@@ -29,9 +30,8 @@ class FrameCheckpoint(L.Callback):
 
     @staticmethod
     def folder(trainer) -> Path | None:
-        if not (trainer.loggers and trainer.log_dir and trainer.is_global_zero):
-            return None
-        return Path(trainer.log_dir) / "checkpoints"
+        run = run_folder(trainer)
+        return None if run is None else run / "checkpoints"
 
     def on_fit_start(self, trainer, pl_module) -> None:
         folder = self.folder(trainer)

@@ -8,6 +8,7 @@ import lightning as L
 
 from mute_slam.atomic import atomic_write, remove_stale_temporaries
 from mute_slam.mesh import extract_mesh
+from mute_slam.run_outputs import run_folder
 
 
 def write_mesh(mesh, path: Path) -> None:
@@ -31,9 +32,8 @@ class MeshCheckpoint(L.Callback):
 
     @staticmethod
     def folder(trainer) -> Path | None:
-        if not (trainer.loggers and trainer.log_dir and trainer.is_global_zero):
-            return None  # no logger, no run folder (as for the other run outputs)
-        return Path(trainer.log_dir) / "mesh"
+        run = run_folder(trainer)
+        return None if run is None else run / "mesh"
 
     def on_fit_start(self, trainer, pl_module) -> None:
         folder = self.folder(trainer)

@@ -7,7 +7,6 @@ repeat stale values for phases that run on a cadence (mapping, BA) and keep one 
 from __future__ import annotations
 
 import warnings
-from pathlib import Path
 
 import numpy as np
 import torch
@@ -15,6 +14,7 @@ import torch
 from mute_slam.callbacks.slam_callback import SLAMCallback
 from mute_slam.geometry import pixel_rays
 from mute_slam.metrics import absolute_trajectory_error
+from mute_slam.run_outputs import run_folder
 
 
 def colorize(depth: np.ndarray, high: float) -> np.ndarray:
@@ -120,8 +120,8 @@ class TensorBoardMonitor(SLAMCallback):
     # pieces
     @staticmethod
     def _ate_so_far(pl_module) -> float | None:
-        indices, _, estimated, ground_truth = pl_module.trajectory.arrays()
-        known = np.isfinite(ground_truth.numpy().reshape(len(indices), -1)).all(1) if indices else np.zeros(0, bool)
+        _, _, estimated, ground_truth = pl_module.trajectory.arrays()
+        known = pl_module.trajectory.known()
         if known.sum() < 3:
             return None
         return absolute_trajectory_error(estimated[known, :3, 3].numpy(), ground_truth[known, :3, 3].numpy()).rmse
@@ -189,7 +189,8 @@ class TensorBoardMonitor(SLAMCallback):
     def final_mesh(self, trainer, pl_module):
         import trimesh
 
-        written = Path(trainer.log_dir) / "mesh" / "final.ply" if trainer.log_dir else None
+        run = run_folder(trainer)
+        written = None if run is None else run / "mesh" / "final.ply"
         if written is not None and written.is_file():
             return trimesh.load(written, process=False, force="mesh")
         from mute_slam.mesh import extract_mesh

@@ -12,6 +12,14 @@ from mute_slam.metrics import absolute_trajectory_error
 from mute_slam.trajectory_io import write_tum
 
 
+def run_folder(trainer) -> Path | None:
+    """The run folder is the logger's; a Trainer without a logger (library use, tests) has none, and
+    only the global-zero process writes."""
+    if trainer is None or not (trainer.loggers and trainer.log_dir and trainer.is_global_zero):
+        return None
+    return Path(trainer.log_dir)
+
+
 def write_run_outputs(run_dir: str | Path, system, gt_mesh: Path | None = None) -> dict:
     """Write ``trajectory/estimated.tum``, ``trajectory/groundtruth.tum`` (with ground truth) and
     ``metrics.json`` for ``system`` (a :class:`mute_slam.system.MuteSLAM`), and with ground truth the
@@ -27,7 +35,7 @@ def write_run_outputs(run_dir: str | Path, system, gt_mesh: Path | None = None) 
         "parameters": system.parameter_count(),
         "seconds_per_frame": float(np.mean(seconds)) if seconds else None,
     }
-    known = np.isfinite(ground_truth.numpy().reshape(len(indices), -1)).all(1) if indices else np.zeros(0, bool)
+    known = system.trajectory.known().numpy()
     if known.sum() >= 3:
         write_tum(run_dir / "trajectory" / "groundtruth.tum", np.asarray(stamps)[known], ground_truth.numpy()[known])
         ate = absolute_trajectory_error(estimated[:, :3, 3].numpy(), ground_truth[:, :3, 3].numpy())

@@ -226,12 +226,12 @@ class MuteSLAM(L.LightningModule):
         self.log("submaps", float(len(self.multimap)), prog_bar=True, batch_size=1)
 
     def on_train_end(self) -> None:
-        from mute_slam.run_outputs import write_run_outputs
+        from mute_slam.run_outputs import run_folder, write_run_outputs
 
-        # The run folder is the logger's; a Trainer without a logger (library use, tests) writes nothing.
-        if self.trainer.loggers and self.trainer.log_dir and self.trainer.is_global_zero:
+        folder = run_folder(self.trainer)
+        if folder is not None:
             dataset = getattr(self.trainer.datamodule, "dataset", None)
-            self.run_metrics = write_run_outputs(self.trainer.log_dir, self, getattr(dataset, "gt_mesh_path", None))
+            self.run_metrics = write_run_outputs(folder, self, getattr(dataset, "gt_mesh_path", None))
 
 
     # ------------------------------------------------------------------------------------ checkpoints

@@ -51,6 +51,11 @@ class Trajectory:
             correction = self.estimated[k] @ torch.linalg.inv(before[k])
             self.estimated[index] = correction @ self.estimated[index]
 
+    def known(self) -> torch.Tensor:
+        """(N,) bool in :meth:`arrays` order: frames whose ground-truth pose is known (and finite)."""
+        gt = [self.ground_truth[i] for i in sorted(self.estimated)]
+        return torch.tensor([p is not None and bool(torch.isfinite(p).all()) for p in gt], dtype=torch.bool)
+
     def has_ground_truth(self) -> bool:
         return any(p is not None for p in self.ground_truth.values())
 
