@@ -161,30 +161,12 @@ class TensorBoardMonitor(SLAMCallback):
     @staticmethod
     def trajectory_figure(pl_module):
         """Estimated (and ground-truth) camera positions from above, as a matplotlib figure."""
-        import matplotlib
-
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
-
-        from mute_slam.metrics.plotting import top_view_axes
+        from mute_slam.metrics.plotting import trajectory_figure
 
         indices, _, estimated, ground_truth = pl_module.trajectory.arrays()
         if len(indices) < 2:
             return None
-        est = estimated[:, :3, 3].numpy()
-        gt = ground_truth[:, :3, 3].numpy()
-        known = np.isfinite(gt).all(1)
-        a, b = top_view_axes(gt[known] if known.sum() >= 2 else est)
-        figure, ax = plt.subplots(figsize=(4, 4), dpi=80)
-        if known.any():
-            ax.plot(gt[known, a], gt[known, b], color="0.6", lw=1.5, label="ground truth")
-        ax.plot(est[:, a], est[:, b], color="tab:blue", lw=1, label="estimated")
-        ax.set_aspect("equal", adjustable="datalim")
-        ax.set_xlabel("xyz"[a] + " [m]")
-        ax.set_ylabel("xyz"[b] + " [m]")
-        ax.legend(loc="best", fontsize=7)
-        figure.tight_layout()
-        return figure
+        return trajectory_figure(estimated[:, :3, 3].numpy(), ground_truth[:, :3, 3].numpy(), size=4.0)
 
     def final_mesh(self, trainer, pl_module):
         import trimesh
