@@ -51,3 +51,12 @@ def test_pixel_rays_have_unit_depth_and_back_project_consistently():
     assert torch.allclose(camera.fx * local[:, 0] / local[:, 2] + camera.cx, uv[:, 0].float(), atol=1e-4)
     origins, directions = pixel_rays(uv, camera, pose)
     assert torch.allclose(origins, pose[:3, 3].expand(3, 3))
+
+
+def test_camera_projection_inverts_pixel_directions():
+    camera = Camera(width=8, height=6, fx=5.0, fy=6.0, cx=3.5, cy=2.5)
+    local = camera.pixel_directions() * torch.linspace(0.5, 3.0, 48).reshape(6, 8, 1)
+    u, v, z = camera.project(local)
+    rows, cols = torch.meshgrid(torch.arange(6.0), torch.arange(8.0), indexing="ij")
+    assert torch.allclose(u, cols, atol=1e-5) and torch.allclose(v, rows, atol=1e-5)
+    assert torch.allclose(z, torch.linspace(0.5, 3.0, 48).reshape(6, 8))

@@ -87,6 +87,13 @@ class Camera:
         """(4,) float32 ``[fx, fy, cx, cy]``."""
         return torch.tensor([self.fx, self.fy, self.cx, self.cy], dtype=torch.float32)
 
+    def project(self, local: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
+        """Pixel coordinates u, v (...) of camera-frame points (..., 3) and their depth z; u and v of
+        points with z <= 0 (behind the camera) are finite but meaningless, so test z first."""
+        z = local[..., 2]
+        safe = z.clamp_min(1e-6)
+        return self.fx * local[..., 0] / safe + self.cx, self.fy * local[..., 1] / safe + self.cy, z
+
     def pixel_directions(self) -> torch.Tensor:
         """(H, W, 3) camera-frame ray directions with unit z of every pixel."""
         v, u = torch.meshgrid(torch.arange(self.height), torch.arange(self.width), indexing="ij")

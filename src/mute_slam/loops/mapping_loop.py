@@ -22,11 +22,9 @@ def covisible(frame: Frame, pose: torch.Tensor, keyframes: list[Keyframe], poses
     points = backproject(uv, frame.depth[uv[:, 1], uv[:, 0]], frame.camera, pose)
     seen = []
     for keyframe, kf_pose in zip(keyframes, poses):
-        local = (points - kf_pose[:3, 3]) @ kf_pose[:3, :3]
-        z = local[:, 2].clamp_min(1e-6)
         cam = keyframe.camera
-        u, v = cam.fx * local[:, 0] / z + cam.cx, cam.fy * local[:, 1] / z + cam.cy
-        inside = (local[:, 2] > 0) & (u >= margin) & (u < cam.width - margin) & (v >= margin) & (v < cam.height - margin)
+        u, v, z = cam.project((points - kf_pose[:3, 3]) @ kf_pose[:3, :3])
+        inside = (z > 0) & (u >= margin) & (u < cam.width - margin) & (v >= margin) & (v < cam.height - margin)
         if bool(inside.any()):
             seen.append(keyframe)
     return seen

@@ -22,10 +22,8 @@ def in_some_frustum(points: torch.Tensor, keyframes, trajectory, chunk: int = 26
         c, pose = kf.camera, trajectory.pose(kf.index).to(points)
         rotation, centre = pose[:3, :3], pose[:3, 3]
         for start in range(0, len(points), chunk):
-            local = (points[start : start + chunk] - centre) @ rotation
-            z = local[:, 2].clamp_min(1e-6)
-            u, v = local[:, 0] / z * c.fx + c.cx, local[:, 1] / z * c.fy + c.cy
-            inside = (local[:, 2] > 0) & (u >= -0.5) & (u <= c.width - 0.5) & (v >= -0.5) & (v <= c.height - 0.5)
+            u, v, z = c.project((points[start : start + chunk] - centre) @ rotation)
+            inside = (z > 0) & (u >= -0.5) & (u <= c.width - 0.5) & (v >= -0.5) & (v <= c.height - 0.5)
             seen[start : start + chunk] |= inside
     return seen
 
