@@ -1,0 +1,75 @@
+"""Per-frame tracking error on a map built from ground-truth poses, for tracker variants side by side.
+
+Each frame is tracked from the constant-velocity guess of the ground-truth poses (about 0.5 mm off on the
+room), the error of the tracked pose is recorded, and the ground-truth pose is used instead, so the map (and
+every later frame) is the same for every variant. This isolates what the tracker adds per frame; drift over a
+sequence is about this error accumulated. Mapping pose refinement and BA are off. Run:
+``OMP_NUM_THREADS=1 python benchmarks/tracking_oracle.py --frames 130``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import statistics
+
+import torch
+
+import mute_slam  # noqa: F401 - CPU set-up
+from mute_slam.components import TSDFRenderer
+from mute_slam.data import SyntheticDataset
+from mute_slam.loops import BundleAdjustmentConfig, MappingConfig, TrackingConfig
+from mute_slam.loops.tracking_loop import TrackingLoop
+from mute_slam.system import MuteSLAM
+
+VARIANTS = {  # name: (lr_translation, lr_rotation)
+    "reference rates 2e-3 / 1e-3": (2e-3, 1e-3),
+    "large rates 1e-2 / 5e-3": (1e-2, 5e-3),
+}
+
+
+class OracleTracking(TrackingLoop):
+    """Tracks as usual, records the error of the result, and hands back the ground-truth pose."""
+
+    def __init__(self, config: TrackingConfig) -> None:
+        super().__init__(config)
+        self.errors: list[float] = []
+
+    def on_run_end(self) -> torch.Tensor:
+        tracked = super().on_run_end()
+        truth = self.frame.pose
+        self.errors.append(float((tracked[:3, 3] - truth[:3, 3]).norm()))
+        return truth.clone()
+
+
+def run(data: SyntheticDataset, tracking: TrackingConfig, mapping_iters: int) -> list[float]:
+    torch.manual_seed(0)
+    system = MuteSLAM(
+        renderer=TSDFRenderer(n_stratified=32, n_surface=8, beta=25.0),
+        tracking=tracking,
+        mapping=MappingConfig(every=5, iters=mapping_iters, rays=2000, first_iters=100, optimise_poses=False),
+        bundle_adjustment=BundleAdjustmentConfig(enabled=False),
+    )
+    oracle = OracleTracking(tracking)
+    system.slam_loop.tracking = oracle
+    for index in range(len(data)):
+        system.step(data[index])
+    return oracle.errors
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--frames", type=int, default=60, help="frames of the room (default 60)")
+    parser.add_argument("--mapping-iters", type=int, default=20, help="mapping iterations every 5 frames")
+    args = parser.parse_args()
+    data = SyntheticDataset("room", frames=200, width=320, height=240, max_frames=args.frames)
+    print(f"room 320x240, {args.frames} frames, tracking 10 x 1000 rays, mapping {args.mapping_iters} x 2000 "
+          f"every 5 frames, threads {torch.get_num_threads()}")
+    print(f"{'variant':32s} {'mean cm':>8s} {'median cm':>10s} {'max cm':>7s}")
+    for name, (lr_t, lr_r) in VARIANTS.items():
+        errors = run(data, TrackingConfig(lr_translation=lr_t, lr_rotation=lr_r), args.mapping_iters)
+        cm = [100 * e for e in errors]
+        print(f"{name:32s} {statistics.mean(cm):8.2f} {statistics.median(cm):10.2f} {max(cm):7.2f}")
+
+
+if __name__ == "__main__":
+    main()
