@@ -34,7 +34,7 @@ class Recorder(SLAMCallback):
 
 def _tiny_system() -> MuteSLAM:
     return MuteSLAM(
-        tracking=TrackingConfig(iters=2, rays=64),
+        tracking=TrackingConfig(iters=2, first_iters=5, rays=64),
         mapping=MappingConfig(every=2, iters=2, rays=128, first_iters=2),
         bundle_adjustment=BundleAdjustmentConfig(every=4, min_keyframes=2, keyframes=4, iters=1, rays=64),
     )
@@ -60,7 +60,7 @@ def test_hooks_fire_in_the_documented_order(tmp_path):
     assert recorder.events == expected
     loop = system.slam_loop.state_dict()
     assert loop["frames_done"] == 5
-    assert loop["tracking"] == {"runs": 4, "iterations": 8}
+    assert loop["tracking"] == {"runs": 4, "iterations": 5 + 3 * 2}  # frame 1 runs first_iters
     assert loop["mapping"] == {"runs": 3, "iterations": 6} and loop["bundle_adjustment"] == {"runs": 1, "iterations": 1}
     assert sorted(system.trajectory.estimated) == [0, 1, 2, 3, 4]
     assert trainer.global_step == 7  # map-optimiser steps (6 mapping + 1 BA), not frames

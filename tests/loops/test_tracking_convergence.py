@@ -1,5 +1,6 @@
 """Tracking on an exact map: the default tracker keeps an exact guess (too large Adam rates kicked it
-centimetres away on the synthetic room) and halves a typical constant-velocity miss in its ten iterations."""
+centimetres away on the synthetic room), halves a typical constant-velocity miss in its ten iterations, and
+closes the first tracked frame's larger miss with its longer schedule."""
 
 from __future__ import annotations
 
@@ -45,7 +46,7 @@ def render_frame(pose: torch.Tensor) -> Frame:
     return Frame(index=1, rgb=rgb.reshape(60, 80, 3), depth=depth.reshape(60, 80), camera=camera, pose=pose)
 
 
-def track(config: TrackingConfig, offset: torch.Tensor) -> float:
+def track(config: TrackingConfig, offset: torch.Tensor, no_velocity: bool = False) -> float:
     system = MuteSLAM(renderer=TSDFRenderer(beta=25.0, learnable_beta=False))
     system.field = corner_field
     system.add_submap(torch.tensor([[-3.0, -3.0, -1.0], [1.5, 1.5, 3.0]]))
@@ -54,7 +55,7 @@ def track(config: TrackingConfig, offset: torch.Tensor) -> float:
     guess = truth.clone()
     guess[:3, 3] += offset
     loop = TrackingLoop(config)
-    loop.setup(system, render_frame(truth), guess)
+    loop.setup(system, render_frame(truth), guess, no_velocity=no_velocity)
     with system.frozen_map():
         pose = loop.run()
     return float((pose[:3, 3] - truth[:3, 3]).norm())
@@ -67,3 +68,12 @@ def test_tracker_keeps_a_good_guess_and_closes_in_on_a_missed_one():
     assert settled < 0.5 * offset.norm(), settled
     # A tracker that does not move (no iterations) keeps the whole miss.
     assert abs(track(TrackingConfig(rays=500, iters=0), offset) - offset.norm()) < 1e-6
+
+
+def test_first_tracked_frame_runs_long_enough_to_cover_a_whole_frame_of_motion():
+    # Frame 1 starts from frame 0's pose (no velocity yet): about 2 cm off on the synthetic scenes.
+    offset = torch.tensor([0.012, -0.010, 0.012])
+    plain = track(TrackingConfig(rays=500), offset)
+    first = track(TrackingConfig(rays=500), offset, no_velocity=True)
+    assert plain > 0.4 * offset.norm(), plain  # ten small steps stop half way (measured 10.5 mm of 19.7)
+    assert first < 0.2 * offset.norm(), first  # measured 2.2 mm

@@ -11,6 +11,11 @@ class TrackingConfig:
 
     Args:
         iters: optimisation iterations per frame.
+        first_iters: iterations for the first tracked frame: it has no velocity for the constant-velocity
+            guess, so it starts a whole frame's motion away (about 2 cm on the synthetic scenes), more than
+            ten small steps can cover.
+        first_lr_factor: learning-rate multiplier for that frame (on the analytic corner of the tests,
+            30 iterations close a 2 cm miss to 6 mm at the plain rates, to 2 mm at five times them).
         rays: N_cam, pixels sampled per iteration.
         lr_rotation: Adam learning rate of the quaternion (reference code, Replica: 1e-3).
         lr_translation: Adam learning rate of the translation in metres (reference code, Replica: 2e-3).
@@ -25,6 +30,8 @@ class TrackingConfig:
     """
 
     iters: int = 10
+    first_iters: int = 30
+    first_lr_factor: float = 5.0
     rays: int = 1000
     lr_rotation: float = 1e-3
     lr_translation: float = 2e-3

@@ -48,7 +48,7 @@ class SLAMLoop:
         pose = self.initial_pose(system, frame)
         if not first:
             system.dispatch("on_tracking_start", frame)
-            self.tracking.setup(system, frame, pose)
+            self.tracking.setup(system, frame, pose, no_velocity=len(system.trajectory) == 1)
             with system.frozen_map():
                 pose = self.tracking.run()
         system.trajectory.record(frame, pose)

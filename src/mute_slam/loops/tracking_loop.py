@@ -22,19 +22,25 @@ class TrackingLoop(Loop):
         self.system = self.frame = self.initial_pose = None
         self.last_loss = float("nan")
 
-    def setup(self, system, frame, initial_pose: torch.Tensor) -> None:
+    def setup(self, system, frame, initial_pose: torch.Tensor, no_velocity: bool = False) -> None:
+        """``no_velocity``: the guess is the previous pose, a whole frame's motion away, so run the
+        longer, faster ``first_iters`` schedule."""
         self.system, self.frame, self.initial_pose = system, frame, initial_pose
+        c = self.config
+        self.iters = c.first_iters if no_velocity else c.iters
+        factor = c.first_lr_factor if no_velocity else 1.0
+        self.lr_rotation, self.lr_translation = c.lr_rotation * factor, c.lr_translation * factor
 
     @property
     def done(self) -> bool:
-        return self.iteration >= self.config.iters
+        return self.iteration >= self.iters
 
     def reset(self) -> None:
         super().reset()
         q, t = pose_to_params(self.initial_pose)
         self.q, self.t = q.requires_grad_(), t.requires_grad_()
         self.optimizer = make_adam(
-            [{"params": [self.q], "lr": self.config.lr_rotation}, {"params": [self.t], "lr": self.config.lr_translation}],
+            [{"params": [self.q], "lr": self.lr_rotation}, {"params": [self.t], "lr": self.lr_translation}],
             betas=(0.5, 0.999),
         )
         self.pixels = valid_pixels(self.frame, self.config.border)
@@ -65,8 +71,8 @@ class TrackingLoop(Loop):
         loss.backward()
         # Exponential decay from lr to lr * lr_decay over the run: large first steps catch up with the
         # motion the constant-velocity guess missed, small last steps settle (Adam's step is about lr).
-        decay = self.config.lr_decay ** (self.iteration / max(1, self.config.iters - 1))
-        for group, lr in zip(self.optimizer.param_groups, (self.config.lr_rotation, self.config.lr_translation)):
+        decay = self.config.lr_decay ** (self.iteration / max(1, self.iters - 1))
+        for group, lr in zip(self.optimizer.param_groups, (self.lr_rotation, self.lr_translation)):
             group["lr"] = lr * decay
         self.optimizer.step()
 
