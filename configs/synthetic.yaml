@@ -2,6 +2,10 @@
 # Budgets: tracking 10 x 1000 rays (the paper's Replica budget), mapping 20 x 2000 rays every 5 frames (twice
 # the paper's 10 iterations: with 10 the map is still under-fitted where tracking needs it and biases the pose;
 # measured over 200 frames, one thread, seed 0: ATE RMSE 4.9 cm with 10, 1.5 cm with 20, ~23 % more time).
+# Mapping and BA refine poses at 2e-4, not the reference code's 1e-3: Adam moves every pose coordinate by about
+# its learning rate per step whatever the gradient, so 1e-3 jostles good keyframe poses by millimetres at
+# every mapping run (synthetic apartment, ATE over the first 200 frames: 1.3-1.6 cm with 1e-3 in four runs
+# with other changes, 0.85 cm with 2e-4; on this room no measurable difference, 1.53 vs 1.59 cm).
 seed_everything: 0
 trainer:
   accelerator: cpu
@@ -32,7 +36,7 @@ model:
     # rendered-depth bias (measured on the synthetic room) that tracking inherits.
     init_args: {n_stratified: 32, n_surface: 8, truncation: 0.06, beta: 25.0}
   tracking: {iters: 10, rays: 1000}
-  mapping: {every: 5, iters: 20, rays: 2000, window: 20, first_iters: 100}
+  mapping: {every: 5, iters: 20, rays: 2000, window: 20, first_iters: 100, lr_pose: 2.0e-4}
   bundle_adjustment: {enabled: true, every: 20, keyframes: 40, iters: 10, rays: 4000}
 submaps: {threshold: 0.25, expand: 1.5}
 keyframes: {every: 5}

@@ -1,5 +1,6 @@
 # MUTE-SLAM on the synthetic three-room apartment (about 9.5 x 8 m: needs several sub-maps).
-# Mapping 20 iterations every 5 frames, as the room config and for the same reason (see synthetic.yaml).
+# Mapping 20 iterations every 5 frames and pose learning rate 2e-4, as the room config and for the same
+# reasons (see synthetic.yaml); a keyframe every 5 frames and a window of 20, as the room (Replica) config.
 seed_everything: 0
 trainer:
   accelerator: cpu
@@ -25,10 +26,10 @@ model:
     class_path: mute_slam.components.TSDFRenderer
     init_args: {n_stratified: 32, n_surface: 12, truncation: 0.06, beta: 25.0}
   tracking: {iters: 10, rays: 1000}
-  mapping: {every: 5, iters: 20, rays: 2000, window: 10, first_iters: 100}
+  mapping: {every: 5, iters: 20, rays: 2000, window: 20, first_iters: 100, lr_pose: 2.0e-4}
   bundle_adjustment: {enabled: true, every: 20, keyframes: 40, iters: 10, rays: 4000}
 submaps: {threshold: 0.25, expand: 1.0}
-keyframes: {every: 10}
+keyframes: {every: 5}
 data:
   class_path: mute_slam.data.SyntheticDataModule
   init_args: {scene: apartment, frames: 650, width: 320, height: 240, seed: 0, noise: true}

@@ -54,7 +54,9 @@ class MappingConfig:
         first_lr_factor: learning-rate multiplier during the initialisation.
         lr_decoder: Adam learning rate of the decoders (and beta).
         lr_tables: Adam learning rate of the hash tables.
-        lr_pose: Adam learning rate of the window's poses.
+        lr_pose: Adam learning rate of the window's poses (and of global BA's; reference code: 1e-3). Adam's
+            step is about the learning rate whatever the gradient, so it sets how far every joint
+            optimisation jostles poses that are already good; the synthetic configs use 2e-4.
         optimise_poses: jointly refine the window's poses (the oldest window frame stays fixed).
         current_frame_share: fraction of the rays drawn from the current frame (the rest split over the
             keyframes); the paper leaves the split open, and an even split starves newly seen regions.
