@@ -18,6 +18,7 @@ import mute_slam  # noqa: F401 - CPU set-up
 from mute_slam.components import TSDFRenderer
 from mute_slam.data import SyntheticDataset
 from mute_slam.loops import BundleAdjustmentConfig, MappingConfig, TrackingConfig
+from mute_slam.hooks import TrackingResult
 from mute_slam.loops.tracking_loop import TrackingLoop
 from mute_slam.system import MuteSLAM
 
@@ -34,11 +35,12 @@ class OracleTracking(TrackingLoop):
         super().__init__(config)
         self.errors: list[float] = []
 
-    def on_run_end(self) -> torch.Tensor:
+    def on_run_end(self) -> TrackingResult:
         tracked = super().on_run_end()
         truth = self.frame.pose
-        self.errors.append(float((tracked[:3, 3] - truth[:3, 3]).norm()))
-        return truth.clone()
+        self.errors.append(float((tracked.pose[:3, 3] - truth[:3, 3]).norm()))
+        tracked.pose = truth.clone()
+        return tracked
 
 
 def run(data: SyntheticDataset, tracking: TrackingConfig, mapping_iters: int) -> list[float]:

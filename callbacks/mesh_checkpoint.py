@@ -4,20 +4,17 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import lightning as L
+from typing_extensions import override
 
-from mute_slam.atomic import atomic_write, remove_stale_temporaries
-from mute_slam.mesh import extract_mesh
+from mute_slam.atomic import remove_stale_temporaries
+from mute_slam.callbacks.slam_callback import CallbackHooks, SLAMCallback
+from mute_slam.mesh import extract_mesh, write_mesh
 from mute_slam.run_outputs import run_folder
 
 
-def write_mesh(mesh, path: Path) -> None:
-    """PLY with vertex colours, written atomically (a kill leaves the previous file intact)."""
-    atomic_write(path, lambda tmp: mesh.export(tmp, file_type="ply"))
-
-
-class MeshCheckpoint(L.Callback):
-    """Extract and write the merged mesh (and, with ``per_submap``, one mesh per sub-map).
+class MeshCheckpoint(SLAMCallback):
+    """Extract and write the merged mesh (and, with ``per_submap``, one mesh per sub-map); every mesh it
+    extracts goes to the other callbacks' ``on_mesh_extracted`` (TensorBoard shows the final one).
 
     Args:
         every: frames between meshes; 0 = only the final one.
@@ -35,22 +32,32 @@ class MeshCheckpoint(L.Callback):
         run = run_folder(trainer)
         return None if run is None else run / "mesh"
 
+    @staticmethod
+    def extract(trainer, pl_module, voxel: float, frame_index: int, final: bool):
+        mesh = extract_mesh(pl_module.state, voxel)
+        CallbackHooks(trainer, pl_module).on_mesh_extracted(mesh, frame_index, final)
+        return mesh
+
+    @override
     def on_fit_start(self, trainer, pl_module) -> None:
         folder = self.folder(trainer)
         if folder is not None:
             remove_stale_temporaries(folder, ".ply")
 
+    @override
     def on_train_batch_end(self, trainer, pl_module, outputs, batch, batch_idx) -> None:
         folder = self.folder(trainer)
         if folder is None or not self.every or (batch.index + 1) % self.every:
             return
-        write_mesh(extract_mesh(pl_module, self.voxel).merged, folder / f"frame_{batch.index:05d}.ply")
+        write_mesh(self.extract(trainer, pl_module, self.voxel, batch.index, final=False).merged,
+                   folder / f"frame_{batch.index:05d}.ply")
 
+    @override
     def on_train_end(self, trainer, pl_module) -> None:
         folder = self.folder(trainer)
-        if folder is None or not len(pl_module.multimap):
+        if folder is None or not len(pl_module.scene.multimap):
             return
-        mesh = extract_mesh(pl_module, self.voxel)
+        mesh = self.extract(trainer, pl_module, self.voxel, len(pl_module.state.trajectory) - 1, final=True)
         write_mesh(mesh.merged, folder / "final.ply")
         if self.per_submap:
             for k, part in mesh.submaps.items():

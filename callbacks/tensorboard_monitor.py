@@ -11,10 +11,13 @@ import warnings
 import numpy as np
 import torch
 
+from typing_extensions import override
+
 from mute_slam.callbacks.slam_callback import SLAMCallback
 from mute_slam.geometry import pixel_rays
-from mute_slam.metrics import absolute_trajectory_error
-from mute_slam.run_outputs import run_folder
+from mute_slam.hooks import PhaseResult, TrackingResult
+from mute_slam.metrics import TooFewPairs, paired_ate
+from mute_slam.trajectory import Trajectory
 
 
 def colorize(depth: np.ndarray, high: float) -> np.ndarray:
@@ -27,28 +30,40 @@ def colorize(depth: np.ndarray, high: float) -> np.ndarray:
     return rgb
 
 
-def _loss_scalars(prefix: str, losses: list[float]) -> dict[str, float]:
-    if not losses:
-        return {}
-    return {f"{prefix}/loss_first": losses[0], f"{prefix}/loss_last": losses[-1], f"{prefix}/loss_min": min(losses),
-            f"{prefix}/iterations": float(len(losses))}
+def _phase_scalars(prefix: str, result: PhaseResult) -> dict[str, float]:
+    values = {f"{prefix}/iterations": float(result.iterations), f"{prefix}/seconds": result.seconds}
+    if result.losses:
+        values.update({f"{prefix}/loss_first": result.losses[0], f"{prefix}/loss_last": result.losses[-1],
+                       f"{prefix}/loss_min": min(result.losses)})
+    return values
+
+
+def ate_so_far(trajectory: Trajectory) -> float | None:
+    """ATE RMSE of the frames tracked so far (the same pairing and alignment as ``eval.json``)."""
+    _, stamps, estimated, ground_truth = trajectory.arrays()
+    known = trajectory.known().numpy()
+    stamps = np.asarray(stamps)
+    try:
+        return paired_ate(stamps, estimated[:, :3, 3].numpy(), stamps[known], ground_truth[known, :3, 3].numpy()).rmse
+    except TooFewPairs:
+        return None
 
 
 class TensorBoardMonitor(SLAMCallback):
-    """Per frame: tracking loss (first, last, min over its iterations), mapping and BA losses when they run,
-    sub-map, keyframe and parameter counts, seconds per frame and, with ground truth, the frame's translation
-    error and the ATE so far. Every ``image_every`` frames: input RGB and depth beside rendered RGB and depth
-    and the depth error (``images/frame``), and the trajectory from above (``images/trajectory``). At the end:
-    the final mesh (TensorBoard mesh plugin, ``mesh/final``).
+    """Per frame: tracking loss (first, last, min over its iterations), iterations and seconds, the same for
+    mapping and BA when they run, sub-map, keyframe and parameter counts, seconds per frame and, with ground
+    truth, the frame's translation error and the ATE so far. Every ``image_every`` frames: input RGB and depth
+    beside rendered RGB and depth and the depth error (``images/frame``), and the trajectory from above
+    (``images/trajectory``). At the end: the final mesh that :class:`MeshCheckpoint` extracted
+    (TensorBoard mesh plugin, ``mesh/final``).
 
     Args:
         image_every: frames between image panels (0 = none).
         render_width: width of the rendered panel images (height follows the aspect ratio).
-        mesh_voxel: marching-cubes voxel of the final mesh when no ``mesh/final.ply`` was written.
     """
 
-    def __init__(self, image_every: int = 20, render_width: int = 128, mesh_voxel: float = 0.04) -> None:
-        self.image_every, self.render_width, self.mesh_voxel = image_every, render_width, mesh_voxel
+    def __init__(self, image_every: int = 20, render_width: int = 128) -> None:
+        self.image_every, self.render_width = image_every, render_width
         self._warned = False
 
     def writer(self, trainer):
@@ -68,66 +83,66 @@ class TensorBoardMonitor(SLAMCallback):
             for tag, value in values.items():
                 writer.add_scalar(tag, value, global_step=step)
 
-    # SLAM phase hooks
-    def on_tracking_end(self, trainer, pl_module, frame) -> None:
-        self._scalars(trainer, _loss_scalars("tracking", pl_module.slam_loop.tracking.losses), frame.index)
+    # SLAM hooks
+    @override
+    def on_tracking_end(self, trainer, pl_module, frame, result: TrackingResult) -> None:
+        self._scalars(trainer, _phase_scalars("tracking", result), frame.index)
 
-    def on_mapping_end(self, trainer, pl_module, frame) -> None:
-        self._scalars(trainer, _loss_scalars("mapping", pl_module.slam_loop.mapping.losses), frame.index)
+    @override
+    def on_mapping_end(self, trainer, pl_module, frame, result: PhaseResult) -> None:
+        self._scalars(trainer, _phase_scalars("mapping", result), frame.index)
 
-    def on_bundle_adjustment_end(self, trainer, pl_module, frame) -> None:
-        self._scalars(trainer, _loss_scalars("ba", pl_module.slam_loop.bundle_adjustment.losses), frame.index)
+    @override
+    def on_bundle_adjustment_end(self, trainer, pl_module, frame, result: PhaseResult) -> None:
+        self._scalars(trainer, _phase_scalars("ba", result), frame.index)
+
+    @override
+    def on_mesh_extracted(self, trainer, pl_module, mesh, frame_index: int, final: bool) -> None:
+        writer = self.writer(trainer)
+        if writer is None or not final or not len(mesh.merged.faces):
+            return
+        merged = mesh.merged
+        colours = np.asarray(merged.visual.vertex_colors)[:, :3]
+        writer.add_mesh("mesh/final", vertices=torch.as_tensor(merged.vertices[None], dtype=torch.float32),
+                        faces=torch.as_tensor(merged.faces[None], dtype=torch.int32),
+                        colors=torch.as_tensor(colours[None], dtype=torch.uint8), global_step=frame_index)
+        writer.flush()
 
     # Lightning hooks
+    @override
     def on_train_batch_end(self, trainer, pl_module, outputs, batch, batch_idx) -> None:
         writer = self.writer(trainer)
         if writer is None:
             return
-        index = batch.index
-        values = {"map/submaps": float(len(pl_module.multimap)), "map/keyframes": float(len(pl_module.keyframes)),
-                  "map/parameters": float(pl_module.parameter_count())}
-        if pl_module.frame_seconds:
-            values["time/seconds_per_frame"] = pl_module.frame_seconds[-1]
+        index, state = batch.index, pl_module.state
+        values = {"map/submaps": float(len(state.scene.multimap)), "map/keyframes": float(len(state.keyframes)),
+                  "map/parameters": float(state.scene.parameter_count()),
+                  "time/seconds_per_frame": pl_module.slam_loop.frame_seconds[-1]}
         if batch.pose is not None:
-            estimate = pl_module.trajectory.pose(index)
+            estimate = state.trajectory.pose(index)
             values["error/translation_m"] = float((estimate[:3, 3] - batch.pose[:3, 3].to(estimate)).norm())
-            ate = self._ate_so_far(pl_module)
+            ate = ate_so_far(state.trajectory)
             if ate is not None:
                 values["error/ate_rmse_m"] = ate
         self._scalars(trainer, values, index)
         if self.image_every and index % self.image_every == 0:
-            writer.add_image("images/frame", self.panel(pl_module, batch), global_step=index, dataformats="HWC")
-            figure = self.trajectory_figure(pl_module)
+            writer.add_image("images/frame", self.panel(state, batch), global_step=index, dataformats="HWC")
+            figure = self.trajectory_figure(state.trajectory)
             if figure is not None:
                 writer.add_figure("images/trajectory", figure, global_step=index)
 
+    @override
     def on_train_end(self, trainer, pl_module) -> None:
         writer = self.writer(trainer)
-        if writer is None or not len(pl_module.multimap):
-            return
-        mesh = self.final_mesh(trainer, pl_module)
-        if mesh is not None and len(mesh.faces):
-            colours = np.asarray(mesh.visual.vertex_colors)[:, :3]
-            writer.add_mesh("mesh/final", vertices=torch.as_tensor(mesh.vertices[None], dtype=torch.float32),
-                            faces=torch.as_tensor(mesh.faces[None], dtype=torch.int32),
-                            colors=torch.as_tensor(colours[None], dtype=torch.uint8),
-                            global_step=len(pl_module.trajectory) - 1)
-        figure = self.trajectory_figure(pl_module)
+        trajectory = pl_module.state.trajectory
+        figure = None if writer is None else self.trajectory_figure(trajectory)
         if figure is not None:
-            writer.add_figure("images/trajectory", figure, global_step=len(pl_module.trajectory) - 1)
-        writer.flush()
+            writer.add_figure("images/trajectory", figure, global_step=len(trajectory) - 1)
+            writer.flush()
 
     # pieces
-    @staticmethod
-    def _ate_so_far(pl_module) -> float | None:
-        _, _, estimated, ground_truth = pl_module.trajectory.arrays()
-        known = pl_module.trajectory.known()
-        if known.sum() < 3:
-            return None
-        return absolute_trajectory_error(estimated[known, :3, 3].numpy(), ground_truth[known, :3, 3].numpy()).rmse
-
     @torch.no_grad()
-    def panel(self, pl_module, frame) -> np.ndarray:
+    def panel(self, state, frame) -> np.ndarray:
         """(2H, 3W, 3) uint8: input RGB | input depth | blank, rendered RGB | rendered depth | |depth error|."""
         import cv2
 
@@ -139,15 +154,12 @@ class TensorBoardMonitor(SLAMCallback):
         v, u = np.nonzero(depth > 0)
         rendered_rgb = np.zeros_like(rgb)
         rendered_depth = np.zeros_like(depth)
-        if len(u) and len(pl_module.multimap):
+        scene = state.scene
+        if len(u) and len(scene.multimap):
             uv = torch.from_numpy(np.stack([u, v], 1))
-            origins, directions = pixel_rays(uv, small, pl_module.trajectory.pose(frame.index).cpu())
-            was_training = pl_module.training
-            pl_module.eval()
-            try:
-                output = pl_module.render(origins, directions, torch.from_numpy(depth[v, u]))
-            finally:
-                pl_module.train(was_training)
+            origins, directions = pixel_rays(uv, small, state.trajectory.pose(frame.index).cpu())
+            with scene.deterministic_rendering():
+                output = scene.render(origins, directions, torch.from_numpy(depth[v, u]))
             rendered_rgb[v, u] = output.rgb.clamp(0, 1).numpy()
             rendered_depth[v, u] = output.depth.numpy()
         high = float(depth.max()) if depth.max() > 0 else 1.0
@@ -159,22 +171,11 @@ class TensorBoardMonitor(SLAMCallback):
         return np.concatenate([top, bottom], 0)
 
     @staticmethod
-    def trajectory_figure(pl_module):
+    def trajectory_figure(trajectory: Trajectory):
         """Estimated (and ground-truth) camera positions from above, as a matplotlib figure."""
         from mute_slam.metrics.plotting import trajectory_figure
 
-        indices, _, estimated, ground_truth = pl_module.trajectory.arrays()
+        indices, _, estimated, ground_truth = trajectory.arrays()
         if len(indices) < 2:
             return None
         return trajectory_figure(estimated[:, :3, 3].numpy(), ground_truth[:, :3, 3].numpy(), size=4.0)
-
-    def final_mesh(self, trainer, pl_module):
-        import trimesh
-
-        run = run_folder(trainer)
-        written = None if run is None else run / "mesh" / "final.ply"
-        if written is not None and written.is_file():
-            return trimesh.load(written, process=False, force="mesh")
-        from mute_slam.mesh import extract_mesh
-
-        return extract_mesh(pl_module, self.mesh_voxel).merged

@@ -4,8 +4,6 @@ from __future__ import annotations
 
 import argparse
 import sys
-import warnings
-from importlib.metadata import entry_points
 from pathlib import Path
 
 from mute_slam.errors import DataError
@@ -16,22 +14,6 @@ _COMMANDS = {
     "mesh": "extract the mesh of a checkpoint (mute-slam mesh --ckpt PATH --voxel 0.02 --out FILE.ply)",
     "eval": "evaluate a run folder: ATE and, with a ground-truth mesh, reconstruction metrics (eval.json)",
 }
-ENTRY_POINT_GROUP = "mute_slam.components"
-
-
-def load_plugins() -> list[str]:
-    """Import every module advertised in the ``mute_slam.components`` entry-point group, so their
-    components can be named by short class name; a broken one gives one warning and is skipped."""
-    loaded = []
-    for entry in entry_points(group=ENTRY_POINT_GROUP):
-        try:
-            entry.load()
-            loaded.append(entry.name)
-        except Exception as error:  # noqa: BLE001 - a broken plugin must not stop the run
-            warnings.warn(f"mute-slam: cannot load plugin {entry.name!r} ({entry.value}): {error}", stacklevel=2)
-    return loaded
-
-
 def latest_checkpoint(runs: Path) -> Path:
     """``checkpoints/last.ckpt`` of the most recent run under ``runs`` (``<save_dir>/<name>``)."""
     found = sorted(runs.glob("*/checkpoints/last.ckpt"), key=lambda p: p.stat().st_mtime)
@@ -61,14 +43,14 @@ def run_fit(argv: list[str]) -> int:
     from lightning.pytorch.cli import LightningCLI
 
     import mute_slam.components  # noqa: F401 - short class names in YAML resolve to imported classes
-    from mute_slam.callbacks import Keyframing, SubmapAllocation
     from mute_slam.data import FrameDataModule
+    from mute_slam.plugins import load_plugins
+    from mute_slam.run_config import add_policy_arguments
     from mute_slam.system import MuteSLAM
 
     class MuteSLAMCLI(LightningCLI):
         def add_arguments_to_parser(self, parser) -> None:
-            parser.add_lightning_class_args(SubmapAllocation, "submaps")
-            parser.add_lightning_class_args(Keyframing, "keyframes")
+            add_policy_arguments(parser)
 
         def before_instantiate_classes(self) -> None:
             resolve_resume(self.config[self.subcommand])
@@ -76,7 +58,7 @@ def run_fit(argv: list[str]) -> int:
         def after_fit(self) -> None:
             metrics = getattr(self.model, "run_metrics", {})
             if "ate_rmse_m" in metrics:
-                print(f"ATE RMSE: {metrics['ate_rmse_m'] * 100:.2f} cm over {metrics['frames']} frames")
+                print(f"ATE RMSE: {metrics['ate_rmse_m'] * 100:.2f} cm over {metrics['ate_pairs']} poses")
             print(f"sub-maps: {metrics.get('submaps')}, seconds per frame: {metrics.get('seconds_per_frame') or 0:.2f}")
             print(f"run folder: {self.trainer.log_dir}")
 

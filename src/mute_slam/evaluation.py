@@ -3,16 +3,15 @@ reconstruction metrics of its final mesh. Every protocol choice is written next 
 
 from __future__ import annotations
 
-import importlib
 import json
 from pathlib import Path
 
+import numpy as np
 import trimesh
-import yaml
 
 from mute_slam.atomic import atomic_write_json
 from mute_slam.errors import DataError
-from mute_slam.metrics import absolute_trajectory_error, align_trajectories, associate
+from mute_slam.metrics import TooFewPairs, paired_ate
 from mute_slam.metrics.culling import View, cull_mesh
 from mute_slam.metrics.depth_l1 import VIEW_CAMERA, depth_l1
 from mute_slam.metrics.plotting import plot_trajectory
@@ -20,36 +19,47 @@ from mute_slam.metrics.reconstruction import reconstruction_metrics
 from mute_slam.trajectory_io import read_tum
 
 
+def ate_protocol(max_difference: float) -> dict:
+    return {"alignment": "rigid (Horn/Umeyama, no scale)", "pairing": "time stamp",
+            "max_difference_s": max_difference, "non_finite_ground_truth": "dropped"}
+
+
+def trajectory_report(est_stamps, estimated: np.ndarray, gt_stamps, ground_truth: np.ndarray,
+                      plot: Path | None = None, max_difference: float = 0.02) -> dict:
+    """ATE of camera-to-world poses (N, 4, 4) against the ground truth (M, 4, 4), with its protocol, as
+    ``eval.json`` and ``metrics.json`` record it; with ``plot``, the top view of both (PNG)."""
+    try:
+        ate = paired_ate(est_stamps, estimated[:, :3, 3], gt_stamps, ground_truth[:, :3, 3], max_difference)
+    except TooFewPairs as error:
+        raise DataError(f"{error} of the ground truth: no ATE") from None
+    if plot is not None:
+        plot_trajectory(plot, ate.aligned, ate.ground_truth, ate.errors,
+                        f"ATE RMSE {ate.rmse * 100:.2f} cm over {ate.pairs} poses")
+    return {"ate_rmse_m": ate.rmse, "ate_mean_m": ate.mean, "ate_median_m": ate.median, "ate_max_m": ate.max,
+            "ate_pairs": ate.pairs, "ate_protocol": ate_protocol(max_difference)}
+
+
 def evaluate_trajectory(run_dir: str | Path, max_difference: float = 0.02, plot: bool = True) -> dict:
     """ATE of ``trajectory/estimated.tum`` against ``trajectory/groundtruth.tum`` (empty without ground truth);
     writes ``trajectory/trajectory.png``."""
-    run_dir = Path(run_dir)
-    gt_path = run_dir / "trajectory" / "groundtruth.tum"
+    folder = Path(run_dir) / "trajectory"
+    gt_path = folder / "groundtruth.tum"
     if not gt_path.is_file():
         return {}
-    est_t, est = read_tum(run_dir / "trajectory" / "estimated.tum")
+    est_t, est = read_tum(folder / "estimated.tum")
     gt_t, gt = read_tum(gt_path)
-    i, j = associate(est_t, gt_t, max_difference)
-    if len(i) < 3:
-        raise DataError(f"{gt_path}: only {len(i)} poses match the estimate within {max_difference} s")
-    ate = absolute_trajectory_error(est[i, :3, 3], gt[j, :3, 3])
-    if plot:
-        rotation, translation, _ = align_trajectories(est[i, :3, 3], gt[j, :3, 3])
-        aligned = est[i, :3, 3] @ rotation.T + translation
-        plot_trajectory(run_dir / "trajectory" / "trajectory.png", aligned, gt[j, :3, 3], ate.errors,
-                        f"ATE RMSE {ate.rmse * 100:.2f} cm over {ate.pairs} poses")
-    return {"ate_rmse_m": ate.rmse, "ate_mean_m": ate.mean, "ate_median_m": ate.median, "ate_max_m": ate.max,
-            "ate_pairs": ate.pairs,
-            "ate_protocol": {"alignment": "rigid (Horn/Umeyama, no scale)", "pairing": "time stamp",
-                             "max_difference_s": max_difference, "non_finite_ground_truth": "dropped"}}
+    try:
+        return trajectory_report(est_t, est, gt_t, gt, folder / "trajectory.png" if plot else None, max_difference)
+    except DataError as error:
+        raise DataError(f"{gt_path}: {error}") from None
 
 
 def run_dataset(run_dir: Path):
     """The data set a run used, rebuilt from its saved ``config.yaml``."""
-    config = yaml.safe_load((run_dir / "config.yaml").read_text())["data"]
-    module_name, _, class_name = config["class_path"].rpartition(".")
-    module = getattr(importlib.import_module(module_name), class_name)(**(config.get("init_args") or {}))
-    return module.dataset
+    from mute_slam.run_config import instantiate, read_run_config
+
+    _, data = instantiate(read_run_config(run_dir / "config.yaml"), with_data=True)
+    return data.dataset
 
 
 def observing_views(dataset, every: int) -> list[View]:

@@ -61,16 +61,9 @@ def valid_pixels(frame: Frame, border: int = 0) -> torch.Tensor:
 
 
 class KeyframeStore:
-    """Keyframes in insertion order, each a random subset of its valid pixels.
+    """Keyframes in insertion order, each a random subset of its valid pixels."""
 
-    Args:
-        pixels_per_keyframe: pixels kept per keyframe.
-    """
-
-    def __init__(self, pixels_per_keyframe: int = 8192) -> None:
-        if pixels_per_keyframe < 1:
-            raise ValueError(f"pixels_per_keyframe must be >= 1, got {pixels_per_keyframe}")
-        self.pixels_per_keyframe = pixels_per_keyframe
+    def __init__(self) -> None:
         self.keyframes: list[Keyframe] = []
 
     def __len__(self) -> int:
@@ -86,11 +79,12 @@ class KeyframeStore:
     def __contains__(self, frame_index: int) -> bool:
         return frame_index in self.indices
 
-    def add(self, frame: Frame, generator: torch.Generator | None = None) -> Keyframe:
+    def add(self, frame: Frame, pixels: int = 8192, generator: torch.Generator | None = None) -> Keyframe:
+        """Keep ``pixels`` random valid pixels of ``frame`` (all of them if it has fewer)."""
         uv = valid_pixels(frame)
         if uv.shape[0] == 0:
             raise ValueError(f"frame {frame.index} has no valid depth; it cannot become a keyframe")
-        keep = torch.randperm(uv.shape[0], generator=generator)[: self.pixels_per_keyframe]
+        keep = torch.randperm(uv.shape[0], generator=generator)[:pixels]
         uv = uv[keep]
         rgb = (frame.rgb[uv[:, 1], uv[:, 0]] * 255 + 0.5).clamp(0, 255).to(torch.uint8)
         keyframe = Keyframe(frame.index, uv.to(torch.int16), rgb, frame.depth[uv[:, 1], uv[:, 0]].clone(), frame.camera)
@@ -98,8 +92,7 @@ class KeyframeStore:
         return keyframe
 
     def state_dict(self) -> dict:
-        return {"pixels_per_keyframe": self.pixels_per_keyframe, "keyframes": [k.state() for k in self.keyframes]}
+        return {"keyframes": [k.state() for k in self.keyframes]}
 
     def load_state_dict(self, state: dict) -> None:
-        self.pixels_per_keyframe = state["pixels_per_keyframe"]
         self.keyframes = [Keyframe.from_state(s) for s in state["keyframes"]]

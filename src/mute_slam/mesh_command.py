@@ -12,23 +12,12 @@ def load_system(ckpt: Path, config: Path | None = None):
     """A :class:`mute_slam.system.MuteSLAM` rebuilt from a run's ``config.yaml`` (next to ``checkpoints/`` by
     default) with the checkpoint's sub-maps, decoders, poses and keyframes."""
     import torch
-    import yaml
-    from jsonargparse import ArgumentParser
 
-    import mute_slam.components  # noqa: F401 - short class names in the config resolve to imported classes
-    from mute_slam.cli import load_plugins
-    from mute_slam.system import MuteSLAM
+    from mute_slam.run_config import instantiate, read_run_config
 
     if not ckpt.is_file():
         raise DataError(f"checkpoint not found: {ckpt}")
-    config = config or ckpt.resolve().parent.parent / "config.yaml"
-    if not config.is_file():
-        raise DataError(f"run config not found: {config} (pass --config)")
-    load_plugins()
-    parser = ArgumentParser()
-    parser.add_class_arguments(MuteSLAM, "model", fail_untyped=False)
-    model = yaml.safe_load(config.read_text()).get("model") or {}
-    system = parser.instantiate_classes(parser.parse_object({"model": model})).model
+    system, _ = instantiate(read_run_config(config or ckpt.resolve().parent.parent / "config.yaml"))
     checkpoint = torch.load(ckpt, map_location="cpu", weights_only=False)
     if "mute_slam" not in checkpoint:
         raise DataError(f"{ckpt} is not a mute-slam checkpoint")
@@ -38,8 +27,7 @@ def load_system(ckpt: Path, config: Path | None = None):
 
 
 def main(argv: list[str]) -> int:
-    from mute_slam.callbacks.mesh_checkpoint import write_mesh
-    from mute_slam.mesh import extract_mesh
+    from mute_slam.mesh import extract_mesh, write_mesh
 
     p = argparse.ArgumentParser(prog="mute-slam mesh", description=__doc__)
     p.add_argument("--ckpt", type=Path, required=True, help="checkpoint (e.g. RUN/checkpoints/last.ckpt)")
@@ -48,7 +36,7 @@ def main(argv: list[str]) -> int:
     p.add_argument("--config", type=Path, help="the run's config.yaml (default: next to checkpoints/)")
     p.add_argument("--per-submap", action="store_true", help="also write OUT_submap_K.ply per sub-map")
     args = p.parse_args(argv)
-    mesh = extract_mesh(load_system(args.ckpt, args.config), args.voxel)
+    mesh = extract_mesh(load_system(args.ckpt, args.config).state, args.voxel)
     write_mesh(mesh.merged, args.out)
     if args.per_submap:
         for k, part in mesh.submaps.items():

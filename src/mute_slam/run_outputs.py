@@ -1,4 +1,8 @@
-"""What a finished run writes into its run folder: trajectories (TUM format) and metrics.json."""
+"""What a finished run writes into its run folder: trajectories (TUM format), metrics.json and eval.json.
+
+The one writer of a run's outputs: ATE is computed here once (by :func:`mute_slam.evaluation.trajectory_report`,
+pairing by time stamp) for both JSON files.
+"""
 
 from __future__ import annotations
 
@@ -7,8 +11,9 @@ from pathlib import Path
 import numpy as np
 
 from mute_slam.atomic import atomic_write_json
-from mute_slam.evaluation import evaluate_trajectory
-from mute_slam.metrics import absolute_trajectory_error
+from mute_slam.evaluation import trajectory_report
+from mute_slam.loops import SLAMLoop
+from mute_slam.state import SLAMState
 from mute_slam.trajectory_io import write_tum
 
 
@@ -20,31 +25,30 @@ def run_folder(trainer) -> Path | None:
     return Path(trainer.log_dir)
 
 
-def write_run_outputs(run_dir: str | Path, system, gt_mesh: Path | None = None) -> dict:
-    """Write ``trajectory/estimated.tum``, ``trajectory/groundtruth.tum`` (with ground truth) and
-    ``metrics.json`` for ``system`` (a :class:`mute_slam.system.MuteSLAM`), and with ground truth the
-    trajectory part of ``eval.json`` and its plot; returns the metrics."""
+def write_run_outputs(run_dir: str | Path, state: SLAMState, loop: SLAMLoop, gt_mesh: Path | None = None) -> dict:
+    """Write ``trajectory/estimated.tum``, and with ground truth ``trajectory/groundtruth.tum``,
+    ``trajectory/trajectory.png`` and ``eval.json`` (ATE and its protocol); then ``metrics.json`` (counts,
+    time per frame, the same ATE). Returns the metrics."""
     run_dir = Path(run_dir)
-    indices, stamps, estimated, ground_truth = system.trajectory.arrays()
-    write_tum(run_dir / "trajectory" / "estimated.tum", stamps, estimated.numpy())
-    seconds = system.frame_seconds
+    trajectory = run_dir / "trajectory"
+    indices, stamps, estimated, ground_truth = state.trajectory.arrays()
+    write_tum(trajectory / "estimated.tum", stamps, estimated.numpy())
+    seconds = loop.frame_seconds
     metrics = {
         "frames": len(indices),
-        "submaps": len(system.multimap),
-        "keyframes": len(system.keyframes),
-        "parameters": system.parameter_count(),
+        "submaps": len(state.scene.multimap),
+        "keyframes": len(state.keyframes),
+        "parameters": state.scene.parameter_count(),
         "seconds_per_frame": float(np.mean(seconds)) if seconds else None,
     }
-    known = system.trajectory.known().numpy()
+    known = state.trajectory.known().numpy()
     if known.sum() >= 3:
-        write_tum(run_dir / "trajectory" / "groundtruth.tum", np.asarray(stamps)[known], ground_truth.numpy()[known])
-        ate = absolute_trajectory_error(estimated[:, :3, 3].numpy(), ground_truth[:, :3, 3].numpy())
-        metrics.update({"ate_rmse_m": ate.rmse, "ate_mean_m": ate.mean, "ate_median_m": ate.median,
-                        "ate_max_m": ate.max, "ate_pairs": ate.pairs, "ate_alignment": "rigid (Horn/Umeyama, no scale)"})
+        gt_stamps, gt = np.asarray(stamps)[known], ground_truth.numpy()[known]
+        write_tum(trajectory / "groundtruth.tum", gt_stamps, gt)
+        evaluation = trajectory_report(stamps, estimated.numpy(), gt_stamps, gt, trajectory / "trajectory.png")
+        atomic_write_json(run_dir / "eval.json", evaluation)
+        metrics.update(evaluation)
     if gt_mesh is not None:
         metrics["gt_mesh"] = str(Path(gt_mesh).resolve())
     atomic_write_json(run_dir / "metrics.json", metrics)
-    evaluation = evaluate_trajectory(run_dir)
-    if evaluation:
-        atomic_write_json(run_dir / "eval.json", evaluation)
     return metrics

@@ -5,7 +5,8 @@ from __future__ import annotations
 import torch
 
 from mute_slam.components import TSDFRenderer
-from mute_slam.system import MuteSLAM
+from mute_slam.objective import Objective
+from mute_slam.system import MuteSLAM, default_tracking_losses
 
 TRUNCATION = 0.06
 
@@ -16,9 +17,9 @@ def plane_field(x: torch.Tensor):
 
 
 def test_rays_far_off_the_median_error_do_not_count():
-    system = MuteSLAM(renderer=TSDFRenderer(beta=25.0, perturb=False))
-    system.field = plane_field
-    system.add_submap(torch.tensor([[-2.0, -2.0, 0.0], [2.0, 2.0, 3.0]]))
+    scene = MuteSLAM(renderer=TSDFRenderer(beta=25.0, perturb=False)).scene
+    scene.field = plane_field
+    scene.multimap.add_submap(torch.tensor([[-2.0, -2.0, 0.0], [2.0, 2.0, 3.0]]))
     generator = torch.Generator().manual_seed(0)
     n, bad = 60, 6
     directions = torch.cat([torch.rand(n, 2, generator=generator) * 0.4 - 0.2, torch.ones(n, 1)], dim=1)
@@ -26,10 +27,10 @@ def test_rays_far_off_the_median_error_do_not_count():
     rgb = torch.full((n, 3), 0.5)
     depth = torch.full((n,), 2.0)
     depth[:bad] = 1.2  # measured 80 cm in front of the wall: what a ray into unmapped space looks like
-    losses = system.tracking_losses
+    robust, plain = Objective(default_tracking_losses(), outlier_factor=20.0), Objective(default_tracking_losses())
     with torch.no_grad():
-        robust = system.objective(losses, origins, directions, rgb, depth, outlier_factor=20.0)
-        inliers_only = system.objective(losses, origins[bad:], directions[bad:], rgb[bad:], depth[bad:])
-        everything = system.objective(losses, origins, directions, rgb, depth)
+        robust = robust(scene, origins, directions, rgb, depth)
+        inliers_only = plain(scene, origins[bad:], directions[bad:], rgb[bad:], depth[bad:])
+        everything = plain(scene, origins, directions, rgb, depth)
     assert torch.allclose(robust, inliers_only, rtol=1e-5)
     assert everything > 2 * robust

@@ -4,9 +4,13 @@ from __future__ import annotations
 
 import lightning as L
 
-from mute_slam.callbacks import Keyframing, SLAMCallback, SubmapAllocation
+from typing_extensions import override
+
+from mute_slam.callbacks import SLAMCallback
 from mute_slam.data import SyntheticDataModule
+from mute_slam.keyframing import Keyframing
 from mute_slam.loops import BundleAdjustmentConfig, MappingConfig, TrackingConfig
+from mute_slam.map.allocation import SubmapAllocation
 from mute_slam.system import MuteSLAM
 
 
@@ -14,20 +18,40 @@ class Recorder(SLAMCallback):
     def __init__(self) -> None:
         self.events: list[tuple] = []
 
-    def _frame(name):  # noqa: N805 - hook factory
-        def hook(self, trainer, pl_module, frame):
-            self.events.append((name, frame.index))
+        self.iterations: dict[str, list[int]] = {"tracking": [], "mapping": [], "ba": []}
 
-        return hook
+    @override
+    def on_tracking_start(self, trainer, pl_module, frame):
+        self.events.append(("tracking_start", frame.index))
 
-    on_tracking_start, on_tracking_end = _frame("tracking_start"), _frame("tracking_end")
-    on_mapping_start, on_mapping_end = _frame("mapping_start"), _frame("mapping_end")
-    on_bundle_adjustment_start = _frame("ba_start")
-    on_bundle_adjustment_end = _frame("ba_end")
+    @override
+    def on_tracking_end(self, trainer, pl_module, frame, result):
+        self.events.append(("tracking_end", frame.index))
+        self.iterations["tracking"].append(result.iterations)
 
+    @override
+    def on_mapping_start(self, trainer, pl_module, frame):
+        self.events.append(("mapping_start", frame.index))
+
+    @override
+    def on_mapping_end(self, trainer, pl_module, frame, result):
+        self.events.append(("mapping_end", frame.index))
+        self.iterations["mapping"].append(result.iterations)
+
+    @override
+    def on_bundle_adjustment_start(self, trainer, pl_module, frame):
+        self.events.append(("ba_start", frame.index))
+
+    @override
+    def on_bundle_adjustment_end(self, trainer, pl_module, frame, result):
+        self.events.append(("ba_end", frame.index))
+        self.iterations["ba"].append(result.iterations)
+
+    @override
     def on_submap_added(self, trainer, pl_module, submap_index):
         self.events.append(("submap_added", submap_index))
 
+    @override
     def on_keyframe_added(self, trainer, pl_module, frame_index):
         self.events.append(("keyframe_added", frame_index))
 
@@ -37,6 +61,8 @@ def _tiny_system() -> MuteSLAM:
         tracking=TrackingConfig(iters=2, first_iters=5, rays=64),
         mapping=MappingConfig(every=2, iters=2, rays=128, first_iters=2),
         bundle_adjustment=BundleAdjustmentConfig(every=4, min_keyframes=2, keyframes=4, iters=1, rays=64),
+        submaps=SubmapAllocation(threshold=0.99, expand=2.0),
+        keyframes=Keyframing(every=2, pixels=256),
     )
 
 
@@ -45,7 +71,7 @@ def test_hooks_fire_in_the_documented_order(tmp_path):
     trainer = L.Trainer(
         max_epochs=1, accelerator="cpu", logger=False, enable_checkpointing=False, enable_progress_bar=False,
         enable_model_summary=False, num_sanity_val_steps=0, default_root_dir=tmp_path,
-        callbacks=[recorder, SubmapAllocation(threshold=0.99, expand=2.0), Keyframing(every=2, pixels=256)],
+        callbacks=[recorder],
     )
     system = _tiny_system()
     trainer.fit(system, datamodule=SyntheticDataModule(frames=5, width=64, height=48, root=str(tmp_path)))
@@ -62,7 +88,9 @@ def test_hooks_fire_in_the_documented_order(tmp_path):
     assert loop["frames_done"] == 5
     assert loop["tracking"] == {"runs": 4, "iterations": 5 + 3 * 2}  # frame 1 runs first_iters
     assert loop["mapping"] == {"runs": 3, "iterations": 6} and loop["bundle_adjustment"] == {"runs": 1, "iterations": 1}
-    assert sorted(system.trajectory.estimated) == [0, 1, 2, 3, 4]
+    # What each phase reports to its end hook adds up to the loops' counters.
+    assert recorder.iterations == {"tracking": [5, 2, 2, 2], "mapping": [2, 2, 2], "ba": [1]}
+    assert sorted(system.state.trajectory.estimated) == [0, 1, 2, 3, 4]
     assert trainer.global_step == 7  # map-optimiser steps (6 mapping + 1 BA), not frames
 
 

@@ -10,8 +10,9 @@ from mute_slam.components import TSDFRenderer
 from mute_slam.geometry import pixel_rays
 from mute_slam.loops.config import TrackingConfig
 from mute_slam.loops.tracking_loop import TrackingLoop
+from mute_slam.objective import Objective
 from mute_slam.structures import Camera, Frame
-from mute_slam.system import MuteSLAM
+from mute_slam.system import MuteSLAM, default_tracking_losses
 
 TRUNCATION = 0.06
 # A room corner: walls at z = 2 and x = 1, floor at y = 0.8 (OpenCV axes, y down); every translation shows.
@@ -47,17 +48,17 @@ def render_frame(pose: torch.Tensor) -> Frame:
 
 
 def track(config: TrackingConfig, offset: torch.Tensor, no_velocity: bool = False) -> float:
-    system = MuteSLAM(renderer=TSDFRenderer(beta=25.0, learnable_beta=False))
-    system.field = corner_field
-    system.add_submap(torch.tensor([[-3.0, -3.0, -1.0], [1.5, 1.5, 3.0]]))
+    scene = MuteSLAM(renderer=TSDFRenderer(beta=25.0, learnable_beta=False)).scene
+    scene.field = corner_field
+    scene.multimap.add_submap(torch.tensor([[-3.0, -3.0, -1.0], [1.5, 1.5, 3.0]]))
     truth = torch.eye(4)
     truth[:3, 3] = torch.tensor([0.1, -0.1, 0.3])
     guess = truth.clone()
     guess[:3, 3] += offset
     loop = TrackingLoop(config)
-    loop.setup(system, render_frame(truth), guess, no_velocity=no_velocity)
-    with system.frozen_map():
-        pose = loop.run()
+    objective = Objective(default_tracking_losses(), config.outlier_factor)
+    loop.setup(scene, objective, render_frame(truth), guess, torch.Generator(), no_velocity=no_velocity)
+    pose = loop.run().pose
     return float((pose[:3, 3] - truth[:3, 3]).norm())
 
 

@@ -9,6 +9,7 @@ import torch
 
 from mute_slam.mesh import extract_mesh
 from mute_slam.mesh.extraction import whole_cubes
+from mute_slam.state import SLAMState
 from mute_slam.structures import Camera, Frame
 from mute_slam.system import MuteSLAM
 
@@ -24,16 +25,16 @@ def plane_field(x: torch.Tensor):
 
 
 @pytest.fixture
-def system():
-    system = MuteSLAM()
-    system.field = plane_field  # the learned field replaced by the analytic one
-    system.add_submap(torch.tensor([[-1.0, -1.0, 1.0], [0.23, 1.0, 3.0]]))
-    system.add_submap(torch.tensor([[-0.21, -1.0, 1.0], [1.0, 1.0, 3.0]]))  # overlaps the first in x
+def system() -> SLAMState:
+    state = MuteSLAM().state
+    state.scene.field = plane_field  # the learned field replaced by the analytic one
+    state.scene.multimap.add_submap(torch.tensor([[-1.0, -1.0, 1.0], [0.23, 1.0, 3.0]]))
+    state.scene.multimap.add_submap(torch.tensor([[-0.21, -1.0, 1.0], [1.0, 1.0, 3.0]]))  # overlaps the first in x
     camera = Camera(64, 48, 40.0, 40.0, 31.5, 23.5)  # at 2 m it sees x in [-1.6, 1.6], y in [-1.2, 1.2]
     frame = Frame(0, torch.zeros(48, 64, 3), torch.full((48, 64), WALL_Z), camera, torch.eye(4))
-    system.trajectory.record(frame, torch.eye(4))
-    system.keyframes.add(frame)
-    return system
+    state.trajectory.record(frame, torch.eye(4))
+    state.keyframes.add(frame)
+    return state
 
 
 def test_plane_is_meshed_once_across_overlapping_submaps(system):

@@ -66,7 +66,20 @@ class Decoder(nn.Module):
 
 
 class Renderer(nn.Module):
-    """Samples depths along rays, queries a field and composites colour and depth."""
+    """Samples depths along rays, queries a field and composites colour and depth.
+
+    Args:
+        truncation: the TSDF truncation delta in metres; the mesher keeps voxels within half of it of a
+            keyframe's depth (the TSDF is unconstrained further behind a surface).
+        far_factor: rays are rendered up to ``far_factor`` times their measured depth; the objective keeps a
+            ray only when that far point lies inside a sub-map.
+    """
+
+    def __init__(self, truncation: float, far_factor: float) -> None:
+        super().__init__()
+        if truncation <= 0 or far_factor < 1:
+            raise ValueError(f"renderer needs truncation > 0 and far_factor >= 1, got {truncation}, {far_factor}")
+        self.truncation, self.far_factor = float(truncation), float(far_factor)
 
     def forward(
         self, origins: torch.Tensor, directions: torch.Tensor, depth: torch.Tensor, field

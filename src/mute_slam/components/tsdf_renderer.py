@@ -44,7 +44,6 @@ class TSDFRenderer(Renderer):
         learnable_beta: bool = True,
         perturb: bool = True,
     ) -> None:
-        super().__init__()
         if n_stratified < 1 or n_surface < 0:
             raise ValueError(f"need n_stratified >= 1 and n_surface >= 0, got {n_stratified}, {n_surface}")
         if truncation <= 0 or surface_band <= 0 or far_factor <= 1 or near < 0 or beta <= 0:
@@ -52,9 +51,9 @@ class TSDFRenderer(Renderer):
                 f"invalid renderer options: truncation={truncation}, surface_band={surface_band}, "
                 f"near={near}, far_factor={far_factor}, beta={beta}"
             )
-        self.n_stratified, self.n_surface = n_stratified, n_surface
-        self.truncation, self.surface_band = truncation, surface_band
-        self.near, self.far_factor, self.perturb = near, far_factor, perturb
+        super().__init__(truncation, far_factor)
+        self.n_stratified, self.n_surface, self.surface_band = n_stratified, n_surface, surface_band
+        self.near, self.perturb = near, perturb
         beta_tensor = torch.tensor(float(beta))
         if learnable_beta:
             self.beta = nn.Parameter(beta_tensor)

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import time
 from dataclasses import asdict, dataclass
 
 
@@ -19,11 +20,13 @@ class Progress:
 
 
 class Loop:
-    """``run()`` resets, repeats ``advance()`` until ``done``, then ends; counters live in ``progress``."""
+    """``run()`` resets, repeats ``advance()`` until ``done``, then ends; counters live in ``progress``, the
+    wall time of the last run in ``seconds``."""
 
     def __init__(self) -> None:
         self.progress = Progress()
         self.iteration = 0
+        self.seconds = 0.0
 
     @property
     def done(self) -> bool:
@@ -42,12 +45,14 @@ class Loop:
         return None
 
     def run(self):
+        start = time.perf_counter()
         self.reset()
         while not self.done:
             self.advance()
             self.iteration += 1
             self.progress.iterations += 1
         self.progress.runs += 1
+        self.seconds = time.perf_counter() - start
         return self.on_run_end()
 
     def state_dict(self) -> dict:

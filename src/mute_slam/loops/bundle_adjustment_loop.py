@@ -4,8 +4,12 @@ from __future__ import annotations
 
 import torch
 
+from mute_slam.hooks import PhaseResult
 from mute_slam.loops.config import BundleAdjustmentConfig
 from mute_slam.loops.joint_optimisation import JointOptimisationLoop
+from mute_slam.map.optimiser import MapOptimiser
+from mute_slam.objective import Objective
+from mute_slam.state import SLAMState
 
 
 class BundleAdjustmentLoop(JointOptimisationLoop):
@@ -13,24 +17,29 @@ class BundleAdjustmentLoop(JointOptimisationLoop):
 
     Refined keyframe poses go back into the trajectory, and every other frame keeps its pose relative to
     the keyframe before it, so the correction reaches the whole reported trajectory.
+
+    Args:
+        config: BA's budgets and cadence.
+        lr_pose: learning rate of the keyframe poses (mapping's ``lr_pose``).
     """
 
-    def __init__(self, config: BundleAdjustmentConfig) -> None:
+    def __init__(self, config: BundleAdjustmentConfig, lr_pose: float) -> None:
         super().__init__()
-        self.config = config
+        self.config, self.keyframe_lr_pose = config, lr_pose
 
     def due(self, frame_index: int, keyframes: int) -> bool:
         c = self.config
         return c.enabled and frame_index > 0 and frame_index % c.every == 0 and keyframes >= c.min_keyframes
 
-    def setup(self, system) -> None:
-        keyframes = list(system.keyframes)
-        pick = torch.randperm(len(keyframes), generator=system.generator)[: self.config.keyframes].tolist()
+    def setup(self, state: SLAMState, objective: Objective, optimiser: MapOptimiser) -> None:
+        keyframes = list(state.keyframes)
+        pick = torch.randperm(len(keyframes), generator=state.generator)[: self.config.keyframes].tolist()
         window = sorted((keyframes[i] for i in pick), key=lambda k: k.index)
-        self.before = {k.index: system.trajectory.pose(k.index).clone() for k in keyframes}
-        self.configure(system, window, self.config.iters, self.config.rays, optimise_poses=True,
-                       lr_pose=system.mapping_config.lr_pose)
+        self.before = {k.index: state.trajectory.pose(k.index).clone() for k in keyframes}
+        self.configure(state, objective, optimiser, window, self.config.iters, self.config.rays, optimise_poses=True,
+                       lr_pose=self.keyframe_lr_pose)
 
-    def on_run_end(self) -> None:
-        super().on_run_end()
-        self.system.trajectory.propagate_keyframe_corrections(self.before, self.system.keyframes.indices)
+    def on_run_end(self) -> PhaseResult:
+        result = super().on_run_end()
+        self.state.trajectory.propagate_keyframe_corrections(self.before, self.state.keyframes.indices)
+        return result

@@ -6,9 +6,13 @@ from __future__ import annotations
 import torch
 
 from mute_slam.geometry import params_to_pose, pixel_rays, pose_to_params
+from mute_slam.hooks import PhaseResult
 from mute_slam.keyframes import Keyframe, valid_pixels
 from mute_slam.loops.base import Loop
+from mute_slam.map.optimiser import MapOptimiser
+from mute_slam.objective import Objective
 from mute_slam.runtime import make_adam
+from mute_slam.state import SLAMState
 from mute_slam.structures import Frame
 
 
@@ -27,21 +31,23 @@ class FramePixels:
 class JointOptimisationLoop(Loop):
     """Each advance draws ``rays // len(window)`` rays from every window frame at its current pose,
     drops rays whose far bound lies outside every sub-map, and steps the map optimiser and the pose
-    optimiser on the mapping losses. The first window frame's pose stays fixed (it anchors the gauge)."""
+    optimiser on the objective. The first window frame's pose stays fixed (it anchors the gauge).
+
+    Reads the window's poses from the trajectory and draws from the state's generator; writes the scene
+    (through the map optimiser) and, at the end of the run, the refined window poses into the trajectory.
+    """
 
     def __init__(self) -> None:
         super().__init__()
-        self.system = None
         self.window: list[FramePixels | Keyframe] = []
-        self.iters, self.rays, self.optimise_poses, self.lr_pose, self.lr_factor = 0, 0, False, 0.0, 1.0
-        self.last_loss = float("nan")
 
-    def configure(self, system, window, iters: int, rays: int, optimise_poses: bool, lr_pose: float,
-                  lr_factor: float = 1.0, last_share: float | None = None) -> None:
+    def configure(self, state: SLAMState, objective: Objective, optimiser: MapOptimiser,
+                  window: list[FramePixels | Keyframe], iters: int, rays: int, optimise_poses: bool,
+                  lr_pose: float, lr_factor: float = 1.0, last_share: float | None = None) -> None:
         """``last_share``: fraction of the rays drawn from the last window entry (the current frame);
         None splits the rays evenly."""
-        self.system, self.window, self.iters, self.rays = system, window, iters, rays
-        self.last_share = last_share
+        self.state, self.objective, self.optimiser = state, objective, optimiser
+        self.window, self.iters, self.rays, self.last_share = window, iters, rays, last_share
         self.optimise_poses, self.lr_pose, self.lr_factor = optimise_poses, lr_pose, lr_factor
 
     @property
@@ -50,47 +56,46 @@ class JointOptimisationLoop(Loop):
 
     def reset(self) -> None:
         super().reset()
-        poses = [self.system.trajectory.pose(source.index) for source in self.window]
+        poses = [self.state.trajectory.pose(source.index) for source in self.window]
         self.fixed = [k == 0 or not self.optimise_poses or source.index == 0 for k, source in enumerate(self.window)]
         self.params = [None if fixed else [p.requires_grad_() for p in pose_to_params(pose)]
                        for pose, fixed in zip(poses, self.fixed)]
         self.poses = poses
         free = [p for pair in self.params if pair for p in pair]
         self.pose_optimizer = make_adam(free, lr=self.lr_pose) if free else None
-        self.system.scale_map_lr(self.lr_factor)
+        self.optimiser.scale_lr(self.lr_factor)
         self.losses: list[float] = []
 
     def _window_pose(self, k: int) -> torch.Tensor:
         return self.poses[k] if self.params[k] is None else params_to_pose(*self.params[k])
 
     def advance(self) -> None:
-        system = self.system
         counts = [max(1, self.rays // len(self.window))] * len(self.window)
         if self.last_share is not None and len(self.window) > 1:
             last = int(self.rays * self.last_share)
             counts = [max(1, (self.rays - last) // (len(self.window) - 1))] * (len(self.window) - 1) + [last]
         origins, directions, rgbs, depths = [], [], [], []
         for k, source in enumerate(self.window):
-            uv, rgb, depth = source.sample(counts[k], system.generator)
+            uv, rgb, depth = source.sample(counts[k], self.state.generator)
             o, d = pixel_rays(uv, source.camera, self._window_pose(k))
             origins.append(o), directions.append(d), rgbs.append(rgb), depths.append(depth)
-        loss = system.objective(system.mapping_losses, torch.cat(origins), torch.cat(directions),
-                                torch.cat(rgbs), torch.cat(depths))
+        loss = self.objective(self.state.scene, torch.cat(origins), torch.cat(directions), torch.cat(rgbs),
+                              torch.cat(depths))
         if loss is None:
             return
         self.losses.append(float(loss.detach()))
-        system.zero_map_grad()
+        self.optimiser.zero_grad()
         if self.pose_optimizer:
             self.pose_optimizer.zero_grad(set_to_none=True)
-        system.backward_loss(loss)
-        system.map_step()
+        self.optimiser.backward(loss)
+        self.optimiser.step()
         if self.pose_optimizer:
             self.pose_optimizer.step()
 
-    def on_run_end(self) -> None:
-        self.system.scale_map_lr(1.0 / self.lr_factor)
+    def on_run_end(self) -> PhaseResult:
+        self.optimiser.scale_lr(1.0 / self.lr_factor)
         with torch.no_grad():
             for k, source in enumerate(self.window):
                 if self.params[k] is not None:
-                    self.system.trajectory.update(source.index, self._window_pose(k).detach())
-        self.last_loss = self.losses[-1] if self.losses else float("nan")
+                    self.state.trajectory.update(source.index, self._window_pose(k).detach())
+        return PhaseResult(self.losses, self.iteration, self.seconds)

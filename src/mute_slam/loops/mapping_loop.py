@@ -8,6 +8,9 @@ from mute_slam.geometry import backproject
 from mute_slam.keyframes import Keyframe, valid_pixels
 from mute_slam.loops.config import MappingConfig
 from mute_slam.loops.joint_optimisation import FramePixels, JointOptimisationLoop
+from mute_slam.map.optimiser import MapOptimiser
+from mute_slam.objective import Objective
+from mute_slam.state import SLAMState
 from mute_slam.structures import Frame
 
 
@@ -37,20 +40,22 @@ class MappingLoop(JointOptimisationLoop):
         super().__init__()
         self.config = config
 
-    def setup(self, system, frame: Frame, first: bool) -> None:
-        keyframes = list(system.keyframes)
-        poses = [system.trajectory.pose(k.index) for k in keyframes]
-        candidates = covisible(frame, system.trajectory.pose(frame.index), keyframes, poses, system.generator)
+    def setup(self, state: SLAMState, objective: Objective, optimiser: MapOptimiser, frame: Frame,
+              first: bool) -> None:
+        """``first``: the first frame's initialisation (longer, faster, poses fixed)."""
+        keyframes = list(state.keyframes)
+        poses = [state.trajectory.pose(k.index) for k in keyframes]
+        candidates = covisible(frame, state.trajectory.pose(frame.index), keyframes, poses, state.generator)
         window: list = []
         if keyframes:
             newest = keyframes[-1]
             others = [k for k in candidates if k.index != newest.index]
-            order = torch.randperm(len(others), generator=system.generator).tolist()
+            order = torch.randperm(len(others), generator=state.generator).tolist()
             window = sorted([others[i] for i in order[: self.config.window - 1]] + [newest], key=lambda k: k.index)
         window.append(FramePixels(frame))
         c = self.config
         self.configure(
-            system, window,
+            state, objective, optimiser, window,
             iters=c.first_iters if first else c.iters,
             rays=c.rays,
             optimise_poses=c.optimise_poses and not first,

@@ -2,5 +2,6 @@
 
 from mute_slam.mesh.extraction import MapMesh, extract_mesh
 from mute_slam.mesh.observed import observed_volume
+from mute_slam.mesh.ply import write_mesh
 
-__all__ = ["MapMesh", "extract_mesh", "observed_volume"]
+__all__ = ["MapMesh", "extract_mesh", "observed_volume", "write_mesh"]

@@ -13,7 +13,9 @@ import numpy as np
 import torch
 import trimesh
 
+from mute_slam.map.scene import Scene
 from mute_slam.mesh.observed import in_some_frustum, keyframe_points, observed_volume
+from mute_slam.state import SLAMState
 
 
 @dataclass
@@ -24,18 +26,18 @@ class MapMesh:
     submaps: dict[int, trimesh.Trimesh]
 
 
-def _grid(system, voxel: float):
-    bounds = torch.stack([s.bound for s in system.multimap.submaps]).cpu()
+def _grid(scene: Scene, voxel: float):
+    bounds = torch.stack([s.bound for s in scene.multimap.submaps]).cpu()
     low, high = bounds[:, 0].min(0).values, bounds[:, 1].max(0).values
     shape = tuple(int(n) for n in torch.floor((high - low) / voxel).long() + 1)
     return low, shape
 
 
 @torch.no_grad()
-def _query(system, points: torch.Tensor, chunk: int, colour: bool) -> torch.Tensor:
+def _query(scene: Scene, points: torch.Tensor, chunk: int, colour: bool) -> torch.Tensor:
     out = []
     for start in range(0, len(points), chunk):
-        tsdf, rgb = system.field(points[start : start + chunk])
+        tsdf, rgb = scene.field(points[start : start + chunk])
         out.append(rgb if colour else tsdf)
     return torch.cat(out) if out else points.new_zeros((0, 3) if colour else (0,))
 
@@ -53,8 +55,9 @@ def whole_cubes(known: torch.Tensor) -> torch.Tensor:
     return cubes
 
 
-def extract_mesh(system, voxel: float = 0.02, observed_radius: float | None = None, chunk: int = 65536) -> MapMesh:
-    """Mesh the zero level set of ``system``'s TSDF (a :class:`mute_slam.system.MuteSLAM`).
+def extract_mesh(state: SLAMState, voxel: float = 0.02, observed_radius: float | None = None,
+                 chunk: int = 65536) -> MapMesh:
+    """Mesh the zero level set of the state's TSDF where its keyframes observed the scene.
 
     Args:
         voxel: grid spacing in metres (the reference code uses 0.01-0.02 m; 0.02-0.04 m suits a CPU).
@@ -65,23 +68,24 @@ def extract_mesh(system, voxel: float = 0.02, observed_radius: float | None = No
     """
     from skimage.measure import marching_cubes
 
-    if not len(system.multimap):
+    scene, keyframes, trajectory = state.scene, state.keyframes, state.trajectory
+    if not len(scene.multimap):
         raise ValueError("the map has no sub-map yet: nothing to mesh")
-    was_training = system.training
-    system.eval()
+    was_training = scene.training
+    scene.eval()
     try:
-        origin, shape = _grid(system, voxel)
+        origin, shape = _grid(scene, voxel)
         # Half the truncation: the TSDF is unconstrained further behind a surface, where the decoder can put a
         # second, ghost zero crossing (measured on the synthetic room: 92 % of faces seen with the full
         # truncation, 96 % with half).
-        radius = observed_radius or getattr(system.renderer, "truncation", 0.06) / 2
-        observed = observed_volume(keyframe_points(system.keyframes, system.trajectory), origin, voxel, shape, radius)
+        radius = observed_radius or scene.renderer.truncation / 2
+        observed = observed_volume(keyframe_points(keyframes, trajectory), origin, voxel, shape, radius)
         nodes = observed.nonzero()
         points = origin + voxel * nodes.float()
-        inside = (system.multimap.route(points) >= 0) & in_some_frustum(points, system.keyframes, system.trajectory)
+        inside = (scene.multimap.route(points) >= 0) & in_some_frustum(points, keyframes, trajectory)
         nodes, points = nodes[inside], points[inside]
         volume = torch.ones(shape)
-        volume[nodes[:, 0], nodes[:, 1], nodes[:, 2]] = _query(system, points, chunk, colour=False).cpu()
+        volume[nodes[:, 0], nodes[:, 1], nodes[:, 2]] = _query(scene, points, chunk, colour=False).cpu()
         known = torch.zeros(shape, dtype=torch.bool)
         known[nodes[:, 0], nodes[:, 1], nodes[:, 2]] = True
         mask = whole_cubes(known)
@@ -89,15 +93,15 @@ def extract_mesh(system, voxel: float = 0.02, observed_radius: float | None = No
             return MapMesh(trimesh.Trimesh(), {})
         verts, faces, _, _ = marching_cubes(volume.numpy(), level=0.0, spacing=(voxel,) * 3, mask=mask.numpy())
         verts = verts + origin.numpy()
-        colour = _query(system, torch.from_numpy(verts).float(), chunk, colour=True).clamp(0, 1).cpu().numpy()
+        colour = _query(scene, torch.from_numpy(verts).float(), chunk, colour=True).clamp(0, 1).cpu().numpy()
         rgba = np.concatenate([np.round(colour * 255), np.full((len(verts), 1), 255)], 1).astype(np.uint8)
         merged = trimesh.Trimesh(verts, faces, vertex_colors=rgba, process=False)
-        owner = system.multimap.route(torch.tensor(merged.triangles_center, dtype=torch.float32)).numpy()
+        owner = scene.multimap.route(torch.tensor(merged.triangles_center, dtype=torch.float32)).numpy()
         parts = {}
-        for k in range(len(system.multimap)):
+        for k in range(len(scene.multimap)):
             chosen = np.flatnonzero(owner == k)
             if len(chosen):
                 parts[k] = merged.submesh([chosen], append=True)
         return MapMesh(merged, parts)
     finally:
-        system.train(was_training)
+        scene.train(was_training)

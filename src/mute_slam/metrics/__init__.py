@@ -2,10 +2,12 @@
 
 from mute_slam.metrics.ate import (
     AlignedError,
+    TooFewPairs,
     absolute_trajectory_error,
     align_trajectories,
     associate,
+    paired_ate,
     trajectory_files_error,
 )
 
-__all__ = ["AlignedError", "absolute_trajectory_error", "align_trajectories", "associate", "trajectory_files_error"]
+__all__ = ["AlignedError", "TooFewPairs", "absolute_trajectory_error", "align_trajectories", "associate", "paired_ate", "trajectory_files_error"]

@@ -43,6 +43,8 @@ class AlignedError:
     max: float
     pairs: int
     errors: np.ndarray
+    aligned: np.ndarray  # (pairs, 3) estimated positions after the alignment
+    ground_truth: np.ndarray  # (pairs, 3) the ground truth they were paired with
 
 
 def absolute_trajectory_error(
@@ -59,7 +61,7 @@ def absolute_trajectory_error(
         aligned = scale * est @ rotation.T + translation
     errors = np.linalg.norm(aligned - gt, axis=1)
     return AlignedError(float(np.sqrt((errors**2).mean())), float(errors.mean()), float(np.median(errors)),
-                        float(errors.max()), int(len(errors)), errors)
+                        float(errors.max()), int(len(errors)), errors, aligned, gt)
 
 
 def associate(first: np.ndarray, second: np.ndarray, max_difference: float = 0.02) -> tuple[np.ndarray, np.ndarray]:
@@ -93,6 +95,25 @@ def associate(first: np.ndarray, second: np.ndarray, max_difference: float = 0.0
     return i, j
 
 
+class TooFewPairs(ValueError):
+    """Fewer than 3 estimated poses pair with a ground-truth pose: no alignment is defined."""
+
+    def __init__(self, pairs: int, max_difference: float) -> None:
+        super().__init__(f"only {pairs} poses match within {max_difference} s")
+        self.pairs, self.max_difference = pairs, max_difference
+
+
+def paired_ate(est_stamps, est_positions, gt_stamps, gt_positions, max_difference: float = 0.02,
+               alignment: Literal["rigid", "sim3", "none"] = "rigid") -> AlignedError:
+    """ATE of estimated against ground-truth positions (N, 3), paired by time stamp (:func:`associate`, the
+    one pairing rule of mute-slam: a run's estimate and ground truth share each frame's stamp). Raises
+    :class:`TooFewPairs` below 3 pairs."""
+    i, j = associate(est_stamps, gt_stamps, max_difference)
+    if len(i) < 3:
+        raise TooFewPairs(len(i), max_difference)
+    return absolute_trajectory_error(np.asarray(est_positions)[i], np.asarray(gt_positions)[j], alignment)
+
+
 def trajectory_files_error(estimated_path, groundtruth_path, alignment: Literal["rigid", "sim3", "none"] = "rigid",
                            max_difference: float = 0.02) -> AlignedError:
     """ATE between two TUM-format files, paired by time stamp (:func:`associate`)."""
@@ -100,7 +121,8 @@ def trajectory_files_error(estimated_path, groundtruth_path, alignment: Literal[
 
     est_t, est = read_tum(estimated_path)
     gt_t, gt = read_tum(groundtruth_path)
-    i, j = associate(est_t, gt_t, max_difference)
-    if len(i) < 3:
-        raise ValueError(f"only {len(i)} poses of {estimated_path} match {groundtruth_path} within {max_difference} s")
-    return absolute_trajectory_error(est[i, :3, 3], gt[j, :3, 3], alignment)
+    try:
+        return paired_ate(est_t, est[:, :3, 3], gt_t, gt[:, :3, 3], max_difference, alignment)
+    except TooFewPairs as error:
+        raise ValueError(f"only {error.pairs} poses of {estimated_path} match {groundtruth_path} "
+                         f"within {max_difference} s") from None

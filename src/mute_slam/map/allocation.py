@@ -1,28 +1,26 @@
-"""Sub-map allocation (paper, Multi-map Scene Representation): an always-on, state-changing callback.
+"""Sub-map allocation (paper, Multi-map Scene Representation): when a new sub-map is due, and its box.
 
-The SLAM loop calls :meth:`SubmapAllocation.allocate` right after tracking, every frame.
+A policy of the SLAM loop, which asks it right after tracking, every frame; it decides, the loop creates.
 """
 
 from __future__ import annotations
 
-from typing import Any
-
 import torch
 
-from mute_slam.callbacks.slam_callback import SLAMCallback
 from mute_slam.geometry import backproject
 from mute_slam.keyframes import valid_pixels
+from mute_slam.map.multi_map import MultiMap
 from mute_slam.structures import Frame
 
 
-class SubmapAllocation(SLAMCallback):
-    """Adds a sub-map when too much of the current view lies outside every existing one.
+class SubmapAllocation:
+    """A new sub-map when too much of the current view lies outside every existing one.
 
     After tracking, ``samples`` valid depth pixels are back-projected with the estimated pose; points
     whose squared distance to their centroid exceeds ``outlier_factor`` times the mean are dropped as
     outliers, and the camera centre is added. If the fraction of points outside every sub-map exceeds
-    ``threshold`` (P), a sub-map is created whose box is the out-of-bounds points and the camera position
-    expanded by ``expand`` (l) metres on every side. The first frame creates the first sub-map.
+    ``threshold`` (P), a sub-map is due whose box is the out-of-bounds points and the camera position
+    expanded by ``expand`` (l) metres on every side. The first frame always gets the first sub-map.
 
     Args:
         threshold: P (paper: 0.2 for Replica, 0.25 for the other data sets).
@@ -52,19 +50,16 @@ class SubmapAllocation(SLAMCallback):
         points = points[squared < self.outlier_factor * squared.mean()]
         return torch.cat([points, pose[:3, 3][None]])
 
-    def allocate(self, trainer: Any, pl_module: Any, frame: Frame) -> bool:
-        """Add a sub-map for ``frame`` if needed; returns whether one was added."""
-        points = self.points(frame, pl_module.trajectory.pose(frame.index), pl_module.generator)
-        multimap = pl_module.multimap
+    def new_bound(self, multimap: MultiMap, frame: Frame, pose: torch.Tensor,
+                  generator: torch.Generator) -> torch.Tensor | None:
+        """The (2, 3) box of the sub-map ``frame`` (tracked at ``pose``) needs, or None if none is due."""
+        points = self.points(frame, pose, generator)
         outside = points if len(multimap) == 0 else points[multimap.route(points) < 0]
         self.last_outside_fraction = outside.shape[0] / points.shape[0]
         if len(multimap) and self.last_outside_fraction <= self.threshold:
-            return False
-        camera = pl_module.trajectory.pose(frame.index)[:3, 3][None]
-        region = torch.cat([outside, camera])
-        bound = torch.stack([region.min(0).values - self.expand, region.max(0).values + self.expand])
-        pl_module.add_submap(bound)
-        return True
+            return None
+        region = torch.cat([outside, pose[:3, 3][None]])
+        return torch.stack([region.min(0).values - self.expand, region.max(0).values + self.expand])
 
     def state_dict(self) -> dict:
         return {"last_outside_fraction": self.last_outside_fraction}

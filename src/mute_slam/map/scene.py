@@ -1,0 +1,85 @@
+"""The learned scene: the multi-map, the two shared decoders and the renderer that turns them into images."""
+
+from __future__ import annotations
+
+import contextlib
+from typing import Callable
+
+import torch
+from torch import nn
+
+from mute_slam.components.base import Decoder, Encoder, Renderer
+from mute_slam.map.multi_map import MultiMap
+from mute_slam.map.submap import EncoderFactory
+from mute_slam.structures import RenderOutput
+
+DecoderFactory = Callable[[int], Decoder]
+
+
+class Scene(nn.Module):
+    """Everything the map optimiser trains: sub-maps (tri-plane tables), TSDF and colour decoders, and the
+    renderer's parameters (beta).
+
+    Args:
+        encoder: encoder factory, called with each sub-map's box (see :class:`MultiMap`).
+        tsdf_decoder: TSDF decoder factory, called with the feature length.
+        color_decoder: colour decoder factory, called with the feature length.
+        renderer: the volume renderer.
+    """
+
+    def __init__(self, encoder: EncoderFactory, tsdf_decoder: DecoderFactory, color_decoder: DecoderFactory,
+                 renderer: Renderer) -> None:
+        super().__init__()
+        if not isinstance(renderer, Renderer):
+            raise TypeError(f"model.renderer must be a Renderer, got {type(renderer).__name__}")
+        self.multimap = MultiMap(encoder)
+        # The decoders are built before the first sub-map exists, so one probe encoder tells their input size.
+        probe = encoder(torch.tensor([[0.0, 0.0, 0.0], [1.0, 1.0, 1.0]]))
+        if not isinstance(probe, Encoder):
+            raise TypeError(f"model.encoder must build an Encoder, got {type(probe).__name__}")
+        self.tsdf_decoder = tsdf_decoder(probe.out_dim)
+        self.color_decoder = color_decoder(probe.out_dim)
+        self.renderer = renderer
+
+    def field(self, x: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+        """TSDF (N,) and colour (N, 3) of world points (N, 3); points outside every sub-map are free space."""
+        tsdf_features, color_features, owner = self.multimap.encode(x)
+        tsdf = self.tsdf_decoder(tsdf_features).squeeze(-1)
+        rgb = self.color_decoder(color_features)
+        inside = owner >= 0
+        return torch.where(inside, tsdf, torch.ones_like(tsdf)), rgb * inside[:, None]
+
+    def render(self, origins: torch.Tensor, directions: torch.Tensor, depth: torch.Tensor) -> RenderOutput:
+        return self.renderer(origins, directions, depth, self.field)
+
+    def decoder_parameters(self) -> list[nn.Parameter]:
+        """Decoders and renderer: the parameters every sub-map shares."""
+        return [*self.tsdf_decoder.parameters(), *self.color_decoder.parameters(), *self.renderer.parameters()]
+
+    def map_parameters(self) -> list[nn.Parameter]:
+        return [*self.multimap.parameters(), *self.decoder_parameters()]
+
+    @contextlib.contextmanager
+    def frozen(self):
+        """Map, decoders and renderer without gradients (tracking optimises the pose only)."""
+        params = [p for p in self.map_parameters() if p.requires_grad]
+        for p in params:
+            p.requires_grad_(False)
+        try:
+            yield
+        finally:
+            for p in params:
+                p.requires_grad_(True)
+
+    @contextlib.contextmanager
+    def deterministic_rendering(self):
+        """Renderer in eval mode (strata centres instead of jittered samples)."""
+        was_training = self.renderer.training
+        self.renderer.eval()
+        try:
+            yield
+        finally:
+            self.renderer.train(was_training)
+
+    def parameter_count(self) -> int:
+        return sum(p.numel() for p in self.parameters())

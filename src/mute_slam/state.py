@@ -1,0 +1,27 @@
+"""The SLAM state: what a run builds frame by frame, what the loops read and write, what a checkpoint saves."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import torch
+
+from mute_slam.keyframes import KeyframeStore
+from mute_slam.map.scene import Scene
+from mute_slam.trajectory import Trajectory
+
+
+@dataclass
+class SLAMState:
+    """Args:
+        scene: the learned map (sub-maps, decoders, renderer); tracking reads it, mapping and BA write it.
+        trajectory: estimated poses; tracking appends, mapping and BA refine.
+        keyframes: the keyframe database; keyframing appends, mapping and BA sample it.
+        generator: the one random stream of ray, pixel and keyframe sampling (checkpointed, so a resumed run
+            draws what an uninterrupted one would).
+    """
+
+    scene: Scene
+    trajectory: Trajectory = field(default_factory=Trajectory)
+    keyframes: KeyframeStore = field(default_factory=KeyframeStore)
+    generator: torch.Generator = field(default_factory=torch.Generator)
