@@ -19,7 +19,7 @@ CONFIGS = sorted(p.relative_to(REPO / "configs").as_posix() for p in (REPO / "co
 
 
 def _frames(tmp_path):
-    data = SyntheticDataset("room", 3, 48, 36, cache_dir=tmp_path / "cache")
+    data = SyntheticDataset("room", 3, 48, 36, root=tmp_path / "cache")
     return [data[i] for i in range(len(data))]
 
 

@@ -1,6 +1,6 @@
 """What a finished run writes into its run folder: trajectories (TUM format), metrics.json and eval.json.
 
-The one writer of a run's outputs: ATE is computed here once (by :func:`mute_slam.evaluation.trajectory_report`,
+The one writer of a run's outputs: ATE is computed here once (by :func:`mute_slam.metrics.trajectory_report.trajectory_report`,
 pairing by time stamp) for both JSON files.
 """
 
@@ -11,8 +11,8 @@ from pathlib import Path
 import numpy as np
 
 from mute_slam.atomic import atomic_write_json
-from mute_slam.evaluation import trajectory_report
 from mute_slam.loops import SLAMLoop
+from mute_slam.metrics.trajectory_report import trajectory_report
 from mute_slam.state import SLAMState
 from mute_slam.trajectory_io import write_tum
 

@@ -26,7 +26,7 @@ from tests.data.layouts import write_folder, write_scannet, write_tum_sequence
 @pytest.fixture(scope="module")
 def source(tmp_path_factory):
     data = SyntheticDataset("room", frames=3, width=32, height=24, noise=False,
-                            cache_dir=tmp_path_factory.mktemp("synthetic"))
+                            root=tmp_path_factory.mktemp("synthetic"))
     return [data[i] for i in range(len(data))]
 
 
@@ -121,7 +121,7 @@ def test_tum_unknown_sensor_needs_intrinsics(tmp_path, source):
 
 def test_missing_trajectory(tmp_path, source):
     root = tmp_path / "replica"
-    shutil.copytree(SyntheticDataset("room", 3, 32, 24, noise=False, cache_dir=tmp_path / "c").root, root)
+    shutil.copytree(SyntheticDataset("room", 3, 32, 24, noise=False, root=tmp_path / "c").root, root)
     (root / "traj.txt").unlink()
     with raises_one_line(f"trajectory file not found: {root / 'traj.txt'}"):
         ReplicaDataset(root)

@@ -28,7 +28,7 @@ FRAMES = 12  # more than 10, so "10.png" sorting before "2.png" would show
 @pytest.fixture(scope="module")
 def source(tmp_path_factory):
     data = SyntheticDataset("room", frames=FRAMES, width=64, height=48, noise=False,
-                            cache_dir=tmp_path_factory.mktemp("synthetic"))
+                            root=tmp_path_factory.mktemp("synthetic"))
     return [data[i] for i in range(len(data))]
 
 

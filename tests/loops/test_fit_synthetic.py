@@ -69,7 +69,7 @@ def test_final_mesh_is_close_to_ground_truth_and_only_where_observed(run):
     assert distance.mean() < 0.03 and np.median(distance) < 0.01
     # No face outside every camera's frustum, and nearly all seen (not more than 10 cm behind the measured
     # depth); the few others are occluded surface next to seen surface (behind a box, say).
-    data = SyntheticDataset("room", 200, 320, 240, cache_dir=run[1], max_frames=FRAMES)
+    data = SyntheticDataset("room", 200, 320, 240, root=run[1], max_frames=FRAMES)
     views = observing_views(data, 1)
     in_frustum = seen_vertices(mesh.vertices, views, tolerance=np.inf)
     assert in_frustum[mesh.faces].any(axis=1).mean() > 0.995

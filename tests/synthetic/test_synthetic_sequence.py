@@ -59,9 +59,9 @@ def test_existing_output_is_not_overwritten_by_default(tmp_path):
 
 
 def test_synthetic_dataset_is_cached(tmp_path):
-    first = SyntheticDataset("room", frames=3, width=32, height=24, cache_dir=tmp_path)
+    first = SyntheticDataset("room", frames=3, width=32, height=24, root=tmp_path)
     stamp = (first.root / "sequence.json").stat().st_mtime_ns
-    second = SyntheticDataset("room", frames=3, width=32, height=24, cache_dir=tmp_path, max_frames=2)
+    second = SyntheticDataset("room", frames=3, width=32, height=24, root=tmp_path, max_frames=2)
     assert second.root == first.root and (second.root / "sequence.json").stat().st_mtime_ns == stamp
     assert len(second) == 2 and second[1].pose is not None
 

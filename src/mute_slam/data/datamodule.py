@@ -32,7 +32,14 @@ class FrameStream:
 
 class FrameDataModule(L.LightningDataModule):
     """Base: subclasses build their :class:`FrameDataset` in :meth:`make_dataset`, passing it
-    :attr:`frame_options` (the options every data set takes)."""
+    :attr:`frame_options`, the options every data set takes (declared here once, with the data sets' defaults).
+
+    Args:
+        max_frames: stop after this many frames (after stride); None = all.
+        stride: keep every ``stride``-th frame.
+        resize: ``[width, height]`` to resize every frame to (colour bilinear, depth nearest); None = keep.
+        crop_edge: pixels cut from every border after resizing (peers: ScanNet 10, TUM 8).
+    """
 
     def __init__(self, max_frames: int | None = None, stride: int = 1, resize: tuple[int, int] | None = None,
                  crop_edge: int = 0) -> None:

@@ -1,7 +1,8 @@
 """One Lightning data module per data set: the options a config names under ``data.init_args``.
 
-Every module also takes ``max_frames``, ``stride``, ``resize`` ([width, height]) and ``crop_edge``
-(see :class:`mute_slam.data.FrameDataModule`).
+Each module takes its data set's own options, with the data set's names and defaults, and hands the frame
+options every data set shares (``max_frames``, ``stride``, ``resize``, ``crop_edge``) on through
+``**frame_options`` to :class:`mute_slam.data.FrameDataModule`, which declares them once.
 """
 
 from __future__ import annotations
@@ -28,14 +29,13 @@ class SyntheticDataModule(FrameDataModule):
         width, height: image size.
         seed: scene, trajectory and noise seed.
         noise: sensor model on or off.
-        root: cache folder (default ``~/.cache/mute_slam/synthetic``).
+        root: cache folder (default ``$MUTE_SLAM_CACHE/synthetic`` or ``~/.cache/mute_slam/synthetic``).
     """
 
-    def __init__(self, scene: Literal["room", "apartment"] = "room", frames: int = 300, width: int = 320,
-                 height: int = 240, seed: int = 0, noise: bool = True, root: str | None = None,
-                 max_frames: int | None = None, stride: int = 1, resize: tuple[int, int] | None = None,
-                 crop_edge: int = 0) -> None:
-        super().__init__(max_frames, stride, resize, crop_edge)
+    def __init__(self, scene: Literal["room", "apartment"] = "room", frames: int = 300, width: int = 640,
+                 height: int = 480, seed: int = 0, noise: bool = True, root: str | None = None,
+                 **frame_options) -> None:
+        super().__init__(**frame_options)
         self.scene, self.frames, self.width, self.height = scene, frames, width, height
         self.seed, self.noise, self.root = seed, noise, root
 
@@ -53,9 +53,8 @@ class ReplicaDataModule(FrameDataModule):
     """
 
     def __init__(self, root: str = "data/Replica/room0", depth_scale: float = REPLICA_DEPTH_SCALE,
-                 max_frames: int | None = None, stride: int = 1, resize: tuple[int, int] | None = None,
-                 crop_edge: int = 0) -> None:
-        super().__init__(max_frames, stride, resize, crop_edge)
+                 **frame_options) -> None:
+        super().__init__(**frame_options)
         self.root, self.depth_scale = root, depth_scale
 
     def make_dataset(self) -> FrameDataset:
@@ -71,9 +70,8 @@ class ScanNetDataModule(FrameDataModule):
     """
 
     def __init__(self, root: str = "data/scannet/scene0000_00", depth_scale: float = SCANNET_DEPTH_SCALE,
-                 max_frames: int | None = None, stride: int = 1, resize: tuple[int, int] | None = None,
-                 crop_edge: int = 10) -> None:
-        super().__init__(max_frames, stride, resize, crop_edge)
+                 **frame_options) -> None:
+        super().__init__(**frame_options)
         self.root, self.depth_scale = root, depth_scale
 
     def make_dataset(self) -> FrameDataset:
@@ -94,9 +92,8 @@ class TUMDataModule(FrameDataModule):
 
     def __init__(self, root: str = "data/TUM_RGBD/rgbd_dataset_freiburg1_desk", sensor: str = "auto",
                  intrinsics: list[float] | None = None, distortion: list[float] | None = None,
-                 depth_scale: float = TUM_DEPTH_SCALE, max_dt: float = 0.08, max_frames: int | None = None,
-                 stride: int = 1, resize: tuple[int, int] | None = (512, 384), crop_edge: int = 8) -> None:
-        super().__init__(max_frames, stride, resize, crop_edge)
+                 depth_scale: float = TUM_DEPTH_SCALE, max_dt: float = 0.08, **frame_options) -> None:
+        super().__init__(**frame_options)
         self.root, self.sensor, self.intrinsics, self.distortion = root, sensor, intrinsics, distortion
         self.depth_scale, self.max_dt = depth_scale, max_dt
 
@@ -115,9 +112,8 @@ class ApartmentDataModule(FrameDataModule):
     """
 
     def __init__(self, root: str = "data/Apartment", intrinsics: list[float] | None = None,
-                 depth_scale: float = APARTMENT_DEPTH_SCALE, max_frames: int | None = None, stride: int = 1,
-                 resize: tuple[int, int] | None = None, crop_edge: int = 0) -> None:
-        super().__init__(max_frames, stride, resize, crop_edge)
+                 depth_scale: float = APARTMENT_DEPTH_SCALE, **frame_options) -> None:
+        super().__init__(**frame_options)
         self.root, self.intrinsics, self.depth_scale = root, intrinsics, depth_scale
 
     def make_dataset(self) -> FrameDataset:
@@ -133,9 +129,8 @@ class SevenScenesDataModule(FrameDataModule):
     """
 
     def __init__(self, root: str = "data/7scenes/chess/seq-01", depth_scale: float = SEVEN_SCENES_DEPTH_SCALE,
-                 max_frames: int | None = None, stride: int = 1, resize: tuple[int, int] | None = None,
-                 crop_edge: int = 0) -> None:
-        super().__init__(max_frames, stride, resize, crop_edge)
+                 **frame_options) -> None:
+        super().__init__(**frame_options)
         self.root, self.depth_scale = root, depth_scale
 
     def make_dataset(self) -> FrameDataset:
@@ -149,9 +144,8 @@ class FolderDataModule(FrameDataModule):
         root: the folder (``color/``, ``depth/``, ``intrinsics.json``, optional ``poses.txt``).
     """
 
-    def __init__(self, root: str = "data/my_sequence", max_frames: int | None = None, stride: int = 1,
-                 resize: tuple[int, int] | None = None, crop_edge: int = 0) -> None:
-        super().__init__(max_frames, stride, resize, crop_edge)
+    def __init__(self, root: str = "data/my_sequence", **frame_options) -> None:
+        super().__init__(**frame_options)
         self.root = root
 
     def make_dataset(self) -> FrameDataset:

@@ -17,7 +17,7 @@ def synthetic_cache_dir() -> Path:
 class SyntheticDataset(ReplicaDataset):
     """A procedural scene (``room`` or ``apartment``) with exact ground truth, needing no download.
 
-    The sequence is rendered once into ``cache_dir`` (Replica layout, see :func:`write_sequence`) and read
+    The sequence is rendered once into a folder under ``root`` (Replica layout, see :func:`write_sequence`) and read
     back like any Replica sequence, so SLAM sees exactly what ``mute-slam synth`` writes.
 
     Args:
@@ -26,7 +26,7 @@ class SyntheticDataset(ReplicaDataset):
         width, height: image size.
         seed: scene, trajectory and noise seed.
         noise: apply the RGB-D sensor model.
-        cache_dir: where sequences are cached (default ``$MUTE_SLAM_CACHE/synthetic`` or
+        root: where sequences are cached (default ``$MUTE_SLAM_CACHE/synthetic`` or
             ``~/.cache/mute_slam/synthetic``).
         stride, max_frames, resize, crop_edge: see :class:`FrameDataset`.
     """
@@ -39,14 +39,14 @@ class SyntheticDataset(ReplicaDataset):
         height: int = 480,
         seed: int = 0,
         noise: bool = True,
-        cache_dir: str | Path | None = None,
+        root: str | Path | None = None,
         stride: int = 1,
         max_frames: int | None = None,
         resize: tuple[int, int] | None = None,
         crop_edge: int = 0,
     ) -> None:
         self.spec = SequenceSpec(scene, frames, width, height, seed, noise)
-        folder = Path(cache_dir or synthetic_cache_dir()) / self.spec.key()
+        folder = Path(root or synthetic_cache_dir()) / self.spec.key()
         if not (folder / "sequence.json").is_file():
             write_sequence(self.spec, folder, overwrite=True)
         super().__init__(folder, stride=stride, max_frames=max_frames, resize=resize, crop_edge=crop_edge)
