@@ -56,7 +56,7 @@ def run_fit(argv: list[str]) -> int:
             resolve_resume(self.config[self.subcommand])
 
         def after_fit(self) -> None:
-            metrics = getattr(self.model, "run_metrics", {})
+            metrics = self.model.run_metrics
             if "ate_rmse_m" in metrics:
                 print(f"ATE RMSE: {metrics['ate_rmse_m'] * 100:.2f} cm over {metrics['ate_pairs']} poses")
             print(f"sub-maps: {metrics.get('submaps')}, seconds per frame: {metrics.get('seconds_per_frame') or 0:.2f}")

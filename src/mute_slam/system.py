@@ -12,6 +12,7 @@ from typing_extensions import override
 from mute_slam.callbacks.slam_callback import CallbackHooks
 from mute_slam.components import (ColorDecoder, Decoder, DepthLoss, Encoder, FreeSpaceLoss, Loss, Renderer, RGBLoss,
                                   TriPlaneHashEncoder, TSDFDecoder, TSDFLoss, TSDFRenderer)
+from mute_slam.data.datamodule import FrameDataModule
 from mute_slam.hooks import SLAMHooks
 from mute_slam.keyframing import Keyframing
 from mute_slam.loops import BundleAdjustmentConfig, MappingConfig, SLAMLoop, TrackingConfig
@@ -79,6 +80,7 @@ class MuteSLAM(L.LightningModule):
         self.map_optimiser = MapOptimiser(self.scene, mapping.lr_decoder, mapping.lr_tables)
         self.slam_loop = SLAMLoop(tracking, mapping, bundle_adjustment, self.tracking_objective,
                                   self.mapping_objective, submaps or SubmapAllocation(), keyframes or Keyframing())
+        self.run_metrics: dict = {}  # metrics.json of the finished fit
 
     def step(self, frame: Frame, hooks: SLAMHooks | None = None) -> None:
         """Process one frame (usable without a Trainer)."""
@@ -104,9 +106,9 @@ class MuteSLAM(L.LightningModule):
         self.map_optimiser.route_through(torch.Tensor.backward, self.map_optimiser.optimizer.step)
         folder = run_folder(self.trainer)
         if folder is not None:
-            dataset = getattr(self.trainer.datamodule, "dataset", None)
-            self.run_metrics = write_run_outputs(folder, self.state, self.slam_loop,
-                                                 getattr(dataset, "gt_mesh_path", None))
+            data = self.trainer.datamodule
+            gt_mesh = data.dataset.gt_mesh_path if isinstance(data, FrameDataModule) else None
+            self.run_metrics = write_run_outputs(folder, self.state, self.slam_loop, gt_mesh)
 
     # ------------------------------------------------------------------------------------ checkpoints
     @override
