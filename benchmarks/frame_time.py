@@ -1,51 +1,188 @@
-"""Seconds per frame of MUTE-SLAM at the paper's Replica budgets, on the synthetic room (CPU).
+"""Seconds per frame of MUTE-SLAM split by phase and by op, peak memory and ATE, for variants side by side.
 
-Tracking 10 iterations x 1000 rays every frame, mapping 10 x 2000 rays every 5 frames, 32 + 8 samples per
-ray; the first frame's initialisation is timed separately. Run: ``python benchmarks/frame_time.py``.
+Every variant runs the same config on the same frames in this one process (library use, no Trainer, so no
+TensorBoard or mesh callbacks: the "callbacks" share of a CLI run is not in these numbers). Phases come
+from the loop's own results (tracking, mapping, BA; allocation and keyframing are the rest of the frame;
+with concurrency the mapping side runs beside tracking, so the phases add up to more than the frame time);
+ops from one profiled pass of the first variant (PyTorch's profiler, self CPU time by op name).
+Run, e.g.::
+
+    python benchmarks/frame_time.py                                  # demo config, synthetic room, 30 frames
+    python benchmarks/frame_time.py --config configs/tum.yaml --root ../shared/data/tum_fr1_xyz_37
+    python benchmarks/frame_time.py --frames 60 --variants baseline early_stop
+
+The last line is ``seconds per frame: <x>`` of the first variant.
 """
 
 from __future__ import annotations
 
 import argparse
+import copy
+import resource
 import statistics
 import time
+from pathlib import Path
 
+import numpy as np
 import torch
+import yaml
 
 import mute_slam  # noqa: F401 - CPU set-up
-from mute_slam.components import TSDFRenderer
-from mute_slam.data import SyntheticDataset
-from mute_slam.loops import BundleAdjustmentConfig, MappingConfig, TrackingConfig
-from mute_slam.system import MuteSLAM
+from mute_slam.hooks import PhaseResult, SLAMHooks, TrackingResult
+from mute_slam.map.submap import SubMap
+from mute_slam.metrics import TooFewPairs, paired_ate
+from mute_slam.run_config import instantiate
+
+REPO = Path(__file__).resolve().parents[1]
+
+# name: overrides merged into the config's ``model`` section; ``_shared_lookup`` is SubMap.shared_lookup.
+VARIANTS: dict[str, dict] = {
+    "baseline": {},
+    "separate_lookups": {"_shared_lookup": False},
+    "early_stop_3e-4": {"tracking": {"stop_below": 3e-4}},
+    "early_stop_6e-4": {"tracking": {"stop_below": 6e-4}},
+    "concurrent": {"concurrency": {"enabled": True}},
+    "concurrent_early_stop": {"concurrency": {"enabled": True}, "tracking": {"stop_below": 3e-4}},
+}
+
+# Op categories of the profile, by op-name fragment (first match wins), self CPU time.
+CATEGORIES = [
+    ("encoder backward", ("_HashGridFunctionBackward",)),
+    ("encoder forward", ("_HashGridFunction",)),
+    ("optimiser step", ("_fused_adam", "Optimizer.step", "adam")),
+    ("decoders (linear, activations)", ("addmm", "aten::mm", "linear", "relu", "threshold_backward", "AddmmBackward",
+                                        "MmBackward", "softplus", "sigmoid_backward")),
+    ("indexing and copies", ("index", "gather", "scatter", "copy_", "cat", "stack", "nonzero", "masked", "where",
+                             "clone", "contiguous", "zero_", "fill_", "empty")),
+]
+
+
+class PhaseTimer(SLAMHooks):
+    """Seconds of each phase, from the results the loop hands to the end hooks."""
+
+    def __init__(self) -> None:
+        self.seconds = {"tracking": 0.0, "mapping": 0.0, "bundle adjustment": 0.0}
+
+    def on_tracking_end(self, frame, result: TrackingResult) -> None:
+        self.seconds["tracking"] += result.seconds
+
+    def on_mapping_end(self, frame, result: PhaseResult) -> None:
+        self.seconds["mapping"] += result.seconds
+
+    def on_bundle_adjustment_end(self, frame, result: PhaseResult) -> None:
+        self.seconds["bundle adjustment"] += result.seconds
+
+
+def merge(base: dict, overrides: dict) -> dict:
+    out = copy.deepcopy(base)
+    for key, value in overrides.items():
+        out[key] = merge(out.get(key) or {}, value) if isinstance(value, dict) else value
+    return out
+
+
+def build(config: dict, variant: dict):
+    SubMap.shared_lookup = variant.get("_shared_lookup", True)
+    config = merge(config, {"model": {k: v for k, v in variant.items() if not k.startswith("_")}})
+    model, data = instantiate(config, with_data=True)
+    return model, data.dataset
+
+
+def reset_peak_memory() -> None:
+    Path("/proc/self/clear_refs").write_text("5")  # Linux: resets VmHWM, the peak resident set
+
+
+def peak_memory_mb() -> float:
+    for line in Path("/proc/self/status").read_text().splitlines():
+        if line.startswith("VmHWM:"):
+            return int(line.split()[1]) / 1024
+    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+
+
+def run(config: dict, variant: dict, profile: bool = False) -> dict:
+    torch.manual_seed(0)
+    system, dataset = build(config, variant)
+    timer = PhaseTimer()
+    reset_peak_memory()
+    profiler = torch.profiler.profile(activities=[torch.profiler.ProfilerActivity.CPU]) if profile else None
+    start = time.perf_counter()
+    if profiler:
+        profiler.__enter__()
+    for index in range(len(dataset)):
+        system.step(dataset[index], timer)
+    system.slam_loop.close()  # a mapping worker finishes its queue
+    if profiler:
+        profiler.__exit__(None, None, None)
+    wall = time.perf_counter() - start
+    seconds = system.slam_loop.frame_seconds
+    state = system.state
+    _, stamps, estimated, truth = state.trajectory.arrays()
+    known = state.trajectory.known().numpy()
+    try:
+        ate = paired_ate(np.asarray(stamps), estimated[:, :3, 3].numpy(), np.asarray(stamps)[known],
+                         truth[known, :3, 3].numpy()).rmse
+    except TooFewPairs:
+        ate = float("nan")
+    frames = len(seconds)
+    phases = {name: s / frames for name, s in timer.seconds.items()}
+    phases["allocation, keyframing, rest"] = sum(seconds) / frames - sum(phases.values())
+    result = {"frames": frames, "s_per_frame": sum(seconds) / frames, "median": statistics.median(seconds),
+              "after_first": statistics.mean(seconds[1:]) if frames > 1 else float("nan"),
+              "wall": wall, "phases": phases, "ate_cm": ate * 100, "peak_mb": peak_memory_mb(),
+              "iterations": system.slam_loop.tracking.progress.iterations, "submaps": len(state.scene.multimap)}
+    if profiler:
+        result["ops"] = op_shares(profiler)
+    return result
+
+
+def op_shares(profiler) -> dict[str, float]:
+    totals = {name: 0.0 for name, _ in CATEGORIES}
+    totals["other (renderer, losses, ...)"] = 0.0
+    for event in profiler.key_averages():
+        for name, fragments in CATEGORIES:
+            if any(f.lower() in event.key.lower() for f in fragments):
+                totals[name] += event.self_cpu_time_total
+                break
+        else:
+            totals["other (renderer, losses, ...)"] += event.self_cpu_time_total
+    whole = sum(totals.values()) or 1.0
+    return {name: value / whole for name, value in totals.items()}
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--frames", type=int, default=26, help="frames after the first (default 26)")
+    parser.add_argument("--config", type=Path, default=REPO / "configs" / "synthetic.yaml")
+    parser.add_argument("--root", help="--data.root for the config")
+    parser.add_argument("--frames", type=int, default=30, help="frames to run (default 30)")
+    parser.add_argument("--variants", nargs="+", default=list(VARIANTS), choices=list(VARIANTS))
+    parser.add_argument("--threads", type=int, default=torch.get_num_threads())
+    parser.add_argument("--no-profile", action="store_true", help="skip the profiled pass")
     args = parser.parse_args()
-    data = SyntheticDataset("room", frames=args.frames + 1, width=320, height=240)
-    system = MuteSLAM(
-        renderer=TSDFRenderer(n_stratified=32, n_surface=8, beta=25.0),
-        tracking=TrackingConfig(iters=10, rays=1000),
-        mapping=MappingConfig(every=5, iters=10, rays=2000, first_iters=100),
-        bundle_adjustment=BundleAdjustmentConfig(enabled=False),
-    )
-    start = time.perf_counter()
-    system.step(data[0])
-    first = time.perf_counter() - start
-    times, mapped = [], []
-    for index in range(1, len(data)):
-        start = time.perf_counter()
-        system.step(data[index])
-        times.append(time.perf_counter() - start)
-        mapped.append(index % 5 == 0)
-    tracking_only = [t for t, m in zip(times, mapped) if not m]
-    with_mapping = [t for t, m in zip(times, mapped) if m]
-    print(f"threads {torch.get_num_threads()}, 320x240, tracking 10 x 1000 rays, mapping 10 x 2000 rays every 5 frames")
-    print(f"first frame (100 mapping iterations): {first:.2f} s")
-    print(f"tracking-only frame (median): {statistics.median(tracking_only):.3f} s")
-    print(f"tracking + mapping frame (median): {statistics.median(with_mapping):.3f} s")
-    print(f"mean seconds per frame over {len(times)} frames: {statistics.mean(times):.3f}")
+    torch.set_num_threads(args.threads)
+    config = yaml.safe_load(args.config.read_text())
+    data = config["data"].setdefault("init_args", {})
+    data["max_frames"] = args.frames
+    if args.root:
+        data["root"] = args.root
+    print(f"{args.config.name}, {args.frames} frames, {torch.get_num_threads()} threads")
+    results = {name: run(config, VARIANTS[name]) for name in args.variants}
+
+    names = list(results)
+    print(f"\n{'':36s}" + "".join(f"{n:>18s}" for n in names))
+    rows = [("s/frame (mean)", "s_per_frame", "{:.3f}"), ("s/frame (median)", "median", "{:.3f}"),
+            ("s/frame after frame 0", "after_first", "{:.3f}"),
+            ("ATE RMSE cm", "ate_cm", "{:.2f}"), ("peak resident MB", "peak_mb", "{:.0f}"),
+            ("tracking iterations", "iterations", "{:d}"), ("sub-maps", "submaps", "{:d}")]
+    for label, key, fmt in rows:
+        print(f"{label:36s}" + "".join(f"{fmt.format(results[n][key]):>18s}" for n in names))
+    for phase in results[names[0]]["phases"]:
+        label = f"  {phase} s/frame"
+        print(f"{label:36s}" + "".join(f"{results[n]['phases'][phase]:18.3f}" for n in names))
+    if not args.no_profile:
+        ops = run(config, VARIANTS[names[0]], profile=True)["ops"]
+        print(f"\nops of '{names[0]}' (profiled pass, share of self CPU time):")
+        for name, share in ops.items():
+            print(f"  {name:34s} {100 * share:5.1f} %")
+    print(f"seconds per frame: {results[names[0]]['s_per_frame']:.3f}")
 
 
 if __name__ == "__main__":

@@ -5,6 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 
 import lightning as L
+from typing_extensions import override
 
 from mute_slam.atomic import atomic_write, remove_stale_temporaries
 from mute_slam.run_outputs import run_folder
@@ -33,25 +34,30 @@ class FrameCheckpoint(L.Callback):
         run = run_folder(trainer)
         return None if run is None else run / "checkpoints"
 
+    @override
     def on_fit_start(self, trainer, pl_module) -> None:
         folder = self.folder(trainer)
         if folder is not None:
             remove_stale_temporaries(folder, ".ckpt")
 
-    def save(self, trainer, path: Path) -> None:
+    @staticmethod
+    def save(trainer, pl_module, path: Path) -> None:
+        pl_module.slam_loop.synchronise()  # a mapping worker, if any, finishes first: one consistent state
         atomic_write(path, lambda tmp: trainer.save_checkpoint(tmp, weights_only=False))  # the full state
 
+    @override
     def on_train_batch_end(self, trainer, pl_module, outputs, batch, batch_idx) -> None:
         folder = self.folder(trainer)
         if folder is None or (batch.index + 1) % self.every:
             return
         if self.keep:
-            self.save(trainer, folder / f"frame_{batch.index:05d}.ckpt")
+            self.save(trainer, pl_module, folder / f"frame_{batch.index:05d}.ckpt")
             for old in sorted(folder.glob("frame_*.ckpt"))[: -self.keep]:
                 old.unlink()
-        self.save(trainer, folder / "last.ckpt")
+        self.save(trainer, pl_module, folder / "last.ckpt")
 
+    @override
     def on_train_end(self, trainer, pl_module) -> None:
         folder = self.folder(trainer)
         if folder is not None:
-            self.save(trainer, folder / "last.ckpt")
+            self.save(trainer, pl_module, folder / "last.ckpt")

@@ -34,6 +34,7 @@ class MeshCheckpoint(SLAMCallback):
 
     @staticmethod
     def extract(trainer, pl_module, voxel: float, frame_index: int, final: bool):
+        pl_module.slam_loop.synchronise()  # a mapping worker, if any, finishes first
         mesh = extract_mesh(pl_module.state, voxel)
         CallbackHooks(trainer, pl_module).on_mesh_extracted(mesh, frame_index, final)
         return mesh

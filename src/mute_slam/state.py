@@ -17,11 +17,14 @@ class SLAMState:
         scene: the learned map (sub-maps, decoders, renderer); tracking reads it, mapping and BA write it.
         trajectory: estimated poses; tracking appends, mapping and BA refine.
         keyframes: the keyframe database; keyframing appends, mapping and BA sample it.
-        generator: the one random stream of ray, pixel and keyframe sampling (checkpointed, so a resumed run
+        generator: the random stream of ray, pixel and keyframe sampling (checkpointed, so a resumed run
             draws what an uninterrupted one would).
+        tracking_generator: tracking's own stream when it runs beside mapping (two threads must not share
+            one stream).
     """
 
     scene: Scene
     trajectory: Trajectory = field(default_factory=Trajectory)
     keyframes: KeyframeStore = field(default_factory=KeyframeStore)
     generator: torch.Generator = field(default_factory=torch.Generator)
+    tracking_generator: torch.Generator = field(default_factory=torch.Generator)

@@ -15,7 +15,7 @@ from mute_slam.components import (ColorDecoder, Decoder, DepthLoss, Encoder, Fre
 from mute_slam.data.datamodule import FrameDataModule
 from mute_slam.hooks import SLAMHooks
 from mute_slam.keyframing import Keyframing
-from mute_slam.loops import BundleAdjustmentConfig, MappingConfig, SLAMLoop, TrackingConfig
+from mute_slam.loops import BundleAdjustmentConfig, ConcurrencyConfig, MappingConfig, SLAMLoop, TrackingConfig
 from mute_slam.map.allocation import SubmapAllocation
 from mute_slam.map.optimiser import MapOptimiser
 from mute_slam.map.scene import Scene
@@ -51,6 +51,7 @@ class MuteSLAM(L.LightningModule):
         tracking: tracking hyper-parameters.
         mapping: mapping hyper-parameters.
         bundle_adjustment: global BA hyper-parameters.
+        concurrency: tracking beside mapping on a worker thread (off: sequential, bit-reproducible).
         submaps: the sub-map allocation policy (the CLI's ``submaps:`` section).
         keyframes: the keyframing policy (the CLI's ``keyframes:`` section).
         seed: seed of the ray sampling.
@@ -67,6 +68,7 @@ class MuteSLAM(L.LightningModule):
         tracking: TrackingConfig = TrackingConfig(),
         mapping: MappingConfig = MappingConfig(),
         bundle_adjustment: BundleAdjustmentConfig = BundleAdjustmentConfig(),
+        concurrency: ConcurrencyConfig = ConcurrencyConfig(),
         submaps: SubmapAllocation | None = None,
         keyframes: Keyframing | None = None,
         seed: int = 0,
@@ -76,10 +78,12 @@ class MuteSLAM(L.LightningModule):
         self.scene = Scene(encoder, tsdf_decoder, color_decoder, renderer if renderer is not None else TSDFRenderer())
         self.tracking_objective = Objective(tracking_losses or default_tracking_losses(), tracking.outlier_factor)
         self.mapping_objective = Objective(mapping_losses or default_mapping_losses())
-        self.state = SLAMState(self.scene, generator=torch.Generator().manual_seed(seed))
+        self.state = SLAMState(self.scene, generator=torch.Generator().manual_seed(seed),
+                               tracking_generator=torch.Generator().manual_seed(seed + 1))
         self.map_optimiser = MapOptimiser(self.scene, mapping.lr_decoder, mapping.lr_tables)
         self.slam_loop = SLAMLoop(tracking, mapping, bundle_adjustment, self.tracking_objective,
-                                  self.mapping_objective, submaps or SubmapAllocation(), keyframes or Keyframing())
+                                  self.mapping_objective, submaps or SubmapAllocation(), keyframes or Keyframing(),
+                                  concurrency)
         self.run_metrics: dict = {}  # metrics.json of the finished fit
 
     def step(self, frame: Frame, hooks: SLAMHooks | None = None) -> None:
@@ -103,6 +107,7 @@ class MuteSLAM(L.LightningModule):
 
     @override
     def on_train_end(self) -> None:
+        self.slam_loop.close()
         self.map_optimiser.route_through(torch.Tensor.backward, self.map_optimiser.optimizer.step)
         folder = run_folder(self.trainer)
         if folder is not None:
@@ -119,6 +124,7 @@ class MuteSLAM(L.LightningModule):
             "trajectory": self.state.trajectory.state_dict(),
             "loop": self.slam_loop.state_dict(),
             "generator": self.state.generator.get_state(),
+            "tracking_generator": self.state.tracking_generator.get_state(),
             "torch_rng": torch.get_rng_state(),  # the renderer's sample jitter
         }
 
@@ -133,4 +139,5 @@ class MuteSLAM(L.LightningModule):
         self.state.trajectory.load_state_dict(state["trajectory"])
         self.slam_loop.load_state_dict(state["loop"])
         self.state.generator.set_state(state["generator"])
+        self.state.tracking_generator.set_state(state["tracking_generator"])
         torch.set_rng_state(state["torch_rng"])

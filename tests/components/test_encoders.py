@@ -136,3 +136,33 @@ def test_missing_compiler_falls_back_with_one_warning():
     out = subprocess.run([sys.executable, "-c", code], env=env, check=True, capture_output=True, text=True).stdout
     count, error = out.split()
     assert count == "1" and float(error) < 1e-6
+
+
+@pytest.mark.parametrize("cls", [TriPlaneHashEncoder, GridHashEncoder])
+def test_tsdf_and_colour_tables_in_one_pass_equal_two_separate_lookups(cls):
+    # A sub-map's two encoders read the same corners; the compiled kernel serves both in one pass.
+    if not cpp_kernel.available():
+        pytest.skip(f"compiled kernel unavailable: {cpp_kernel.failure()}")
+    from mute_slam.map.submap import SubMap
+
+    torch.manual_seed(5)
+    submap = SubMap(BOX, lambda box: cls(box, backend="cpp", init_scale=0.5))
+    assert submap.tsdf_encoder.shares_lookup_with(submap.color_encoder)
+    x = torch.cat([_points(3000, seed=2), BOX[1][None] + 0.1])  # the last point is outside the box
+    weights = [torch.randn(3001, submap.tsdf_encoder.out_dim, generator=torch.Generator().manual_seed(s))
+               for s in (7, 8)]
+
+    def run(encode):
+        points = x.clone().requires_grad_()
+        tsdf, color = encode(points)
+        loss = (tsdf * weights[0]).sum() + (color * weights[1]).sum()
+        grads = torch.autograd.grad(loss, [submap.tsdf_encoder.table, submap.color_encoder.table, points])
+        return (tsdf, color, *grads)
+
+    together = run(submap.encode)
+    apart = run(lambda p: (submap.tsdf_encoder(p), submap.color_encoder(p)))
+    assert torch.equal(together[0], apart[0]) and torch.equal(together[1], apart[1])  # same sums, same order
+    assert torch.equal(together[2], apart[2]) and torch.equal(together[3], apart[3])
+    scale = float(apart[4].abs().max())
+    assert torch.allclose(together[4], apart[4], rtol=1e-4, atol=1e-5 * scale)  # point gradient: one sum of both
+    assert float(together[0][-1].abs().sum()) == 0.0

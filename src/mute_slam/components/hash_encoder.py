@@ -6,7 +6,7 @@ import torch
 from torch import nn
 
 from mute_slam.components.base import Encoder
-from mute_slam.encoding import Backend, HashGridLayout, finest_resolution, hash_grid_encode, table_size
+from mute_slam.encoding import Backend, HashGridLayout, finest_resolution, hash_grid_encode_tables, table_size
 
 
 class HashGridEncoder(Encoder):
@@ -68,11 +68,22 @@ class HashGridEncoder(Encoder):
         raise NotImplementedError
 
     def forward(self, x: torch.Tensor) -> torch.Tensor:
+        return self.encode_with([], x)[0]
+
+    def shares_lookup_with(self, other: Encoder) -> bool:
+        """Whether ``other`` reads the same corners for every point (same class, box, layout and backend), so
+        both can be encoded in one pass (:meth:`encode_with`)."""
+        return (type(other) is type(self) and other.layout == self.layout and other.backend == self.backend
+                and bool(torch.equal(other.bound, self.bound)))
+
+    def encode_with(self, others: list[HashGridEncoder], x: torch.Tensor) -> list[torch.Tensor]:
+        """Features of this encoder and of ``others`` (see :meth:`shares_lookup_with`) at ``x``, one pass."""
         u = self.normalise(x)
-        features = hash_grid_encode(self.table, self.grid_coordinates(u), self.layout, self.backend)
+        tables = [self.table, *(other.table for other in others)]
+        features = hash_grid_encode_tables(tables, self.grid_coordinates(u), self.layout, self.backend)
         # A point outside the box may still project inside some plane; the contract is zero for it.
         inside = ((u >= 0) & (u <= 1)).all(dim=-1, keepdim=True)
-        return features * inside
+        return [f * inside for f in features]
 
     def count_collisions(self, x: torch.Tensor) -> int:
         """Table rows that two or more distinct grid vertices of the points ``x`` (N, 3) share.

@@ -45,9 +45,17 @@ def hash_grid_encode(
     table: torch.Tensor, coords: torch.Tensor, layout: HashGridLayout, backend: str = "auto"
 ) -> torch.Tensor:
     """Features (N, L * F) of normalised coordinates (N, P, D) from a (P, E, F) table."""
-    chosen = resolve_backend(backend, table.device)
-    if chosen == "cpp" and table.dtype == torch.float32:
-        return cpp_kernel.encode_cpp(table, coords, layout)
+    return hash_grid_encode_tables([table], coords, layout, backend)[0]
+
+
+def hash_grid_encode_tables(
+    tables: list[torch.Tensor], coords: torch.Tensor, layout: HashGridLayout, backend: str = "auto"
+) -> list[torch.Tensor]:
+    """:func:`hash_grid_encode` of several tables of one layout at the same coordinates; the compiled kernel
+    computes the corners once for all of them (a sub-map's TSDF and colour tables)."""
+    chosen = resolve_backend(backend, tables[0].device)
+    if chosen == "cpp" and all(t.dtype == torch.float32 for t in tables):
+        return cpp_kernel.encode_cpp_tables(tables, coords, layout)
     if chosen == "reference":
-        return encode_reference(table, coords, layout)
-    return encode_grid_sample(table, coords, layout)
+        return [encode_reference(t, coords, layout) for t in tables]
+    return [encode_grid_sample(t, coords, layout) for t in tables]

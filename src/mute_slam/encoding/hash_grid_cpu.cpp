@@ -8,9 +8,12 @@
 //   dense levels (R^D <= size) index i + R j + R^2 k; hashed ones (i ^ j*2654435761 ^ k*805459861) mod size
 //   in uint32 arithmetic.
 //   out    (N, L * F), level-major.
+// Several tables (the TSDF and colour tables of a sub-map) can share one call: their points, corners and
+// weights are the same, so each corner is computed once and read from every table.
 //
 // Forward and the table gradient run level-major (one level's rows stay in cache); each (level, sub-grid)
-// job of the table gradient owns a disjoint slice of the gradient, so no atomics are needed.
+// job of the table gradient owns a disjoint slice of the gradient, so no atomics are needed. The point
+// gradient runs point-major: each thread owns its points, and the sums do not depend on the thread count.
 #include <torch/extension.h>
 #include <omp.h>
 #include <xmmintrin.h>
@@ -109,9 +112,9 @@ void dispatch(int64_t D, int64_t F, Fn&& fn) {
 }
 
 template <int D, int F>
-void forward_impl(const float* table, const float* coords, float* out, int64_t N, int64_t P, int64_t E,
-                  const std::vector<Level>& levels) {
-  const int64_t L = levels.size();
+void forward_impl(const std::vector<const float*>& tables, const float* coords, const std::vector<float*>& outs,
+                  int64_t N, int64_t P, int64_t E, const std::vector<Level>& levels) {
+  const int64_t L = levels.size(), G = tables.size();
   const int64_t chunks = (N + kChunk - 1) / kChunk;
 #pragma omp parallel
   {
@@ -124,125 +127,189 @@ void forward_impl(const float* table, const float* coords, float* out, int64_t N
         int64_t index[1 << D];
         float weight[1 << D], frac[D];
         for (int64_t n = c * kChunk; n < end; ++n) {
-          float acc[F] = {0.f};
+          float acc[2][F] = {{0.f}};
           for (int64_t p = 0; p < P; ++p) {
             if (!corners<D>(coords + (n * P + p) * D, lv, index, weight, frac)) continue;
-            const float* base = table + (p * E + lv.offset) * F;
-            for (int k = 0; k < (1 << D); ++k) {
-              const float* row = base + index[k] * F;
-              for (int f = 0; f < F; ++f) acc[f] += weight[k] * row[f];
+            for (int64_t g = 0; g < G; ++g) {
+              const float* base = tables[g] + (p * E + lv.offset) * F;
+              for (int k = 0; k < (1 << D); ++k) {
+                const float* row = base + index[k] * F;
+                for (int f = 0; f < F; ++f) acc[g][f] += weight[k] * row[f];
+              }
             }
           }
-          float* o = out + n * L * F + l * F;
-          for (int f = 0; f < F; ++f) o[f] = acc[f];
+          for (int64_t g = 0; g < G; ++g) {
+            float* o = outs[g] + n * L * F + l * F;
+            for (int f = 0; f < F; ++f) o[f] = acc[g][f];
+          }
         }
       }
     }
   }
 }
 
-// One (level, sub-grid) job per task, finest levels first (they miss the cache most). A job owns a disjoint
-// slice of the table gradient, so the scatter needs no atomics; the point gradient, which every level adds
-// to, goes into a per-thread buffer that is summed at the end.
+// The point gradient: chunks of points in parallel, every level, sub-grid and table of a point in one place,
+// so each thread writes only its own points (no per-thread buffers, and the sum order is fixed: the result
+// does not depend on the thread count) and a chunk's rows of grad_out stay in cache.
 template <int D, int F>
-void backward_impl(const float* grad_out, const float* table, const float* coords, float* grad_table,
-                   float* grad_coords, int64_t N, int64_t P, int64_t E,
-                   const std::vector<Level>& levels) {
-  const int64_t L = levels.size();
-  const int threads = omp_get_max_threads();
-  const int64_t stride = N * P * D;
-  std::vector<float> buffers(grad_coords ? static_cast<size_t>(threads) * stride : 0, 0.f);
+void coords_backward_impl(const std::vector<const float*>& grad_outs, const std::vector<const float*>& tables,
+                          const float* coords, float* grad_coords, int64_t N, int64_t P, int64_t E,
+                          const std::vector<Level>& levels) {
+  const int64_t L = levels.size(), G = tables.size();
+  const int64_t chunks = (N + kChunk - 1) / kChunk;
 #pragma omp parallel
   {
     flush_denormals();
-    float* mine = grad_coords ? buffers.data() + omp_get_thread_num() * stride : nullptr;
+#pragma omp for schedule(dynamic)
+    for (int64_t c = 0; c < chunks; ++c) {
+      const int64_t end = std::min(N, (c + 1) * kChunk);
+      int64_t index[1 << D];
+      float weight[1 << D], frac[D];
+      for (int64_t n = c * kChunk; n < end; ++n) {
+        for (int64_t p = 0; p < P; ++p) {
+          float grad[D] = {0.f};
+          for (int64_t l = 0; l < L; ++l) {
+            const Level lv = levels[l];
+            if (!corners<D>(coords + (n * P + p) * D, lv, index, weight, frac)) continue;
+            float level_grad[D] = {0.f};
+            for (int64_t g = 0; g < G; ++g) {
+              const float* go = grad_outs[g] + n * L * F + l * F;
+              const float* rows = tables[g] + (p * E + lv.offset) * F;
+              for (int k = 0; k < (1 << D); ++k) {
+                const float* row = rows + index[k] * F;
+                float dot = 0.f;
+                for (int f = 0; f < F; ++f) dot += go[f] * row[f];
+                // d weight_k / d frac_d: the other axes' factors, signed by the corner's bit on axis d.
+                for (int d = 0; d < D; ++d) {
+                  float dw = ((k >> d) & 1) ? dot : -dot;
+                  for (int e = 0; e < D; ++e)
+                    if (e != d) dw *= ((k >> e) & 1) ? frac[e] : 1.f - frac[e];
+                  level_grad[d] += dw;
+                }
+              }
+            }
+            const float scale = static_cast<float>(lv.resolution - 1);
+            for (int d = 0; d < D; ++d) grad[d] += scale * level_grad[d];
+          }
+          for (int d = 0; d < D; ++d) grad_coords[(n * P + p) * D + d] = grad[d];
+        }
+      }
+    }
+  }
+}
+
+// The table gradient: one (level, sub-grid) job per task, finest levels first (they miss the cache most). A
+// job owns a disjoint slice of every table gradient, so the scatter needs no atomics. grad_levels holds each
+// table's output gradient level-major, (L, N, F), so a job reads it contiguously.
+template <int D, int F>
+void table_backward_impl(const std::vector<const float*>& grad_levels, const float* coords,
+                         const std::vector<float*>& grad_tables, int64_t N, int64_t P, int64_t E,
+                         const std::vector<Level>& levels) {
+  const int64_t L = levels.size(), G = grad_tables.size();
+#pragma omp parallel
+  {
+    flush_denormals();
 #pragma omp for schedule(dynamic)
     for (int64_t job = 0; job < L * P; ++job) {
       const int64_t l = L - 1 - job / P, p = job % P;
       const Level lv = levels[l];
-      const float scale = static_cast<float>(lv.resolution - 1);
-      const float* rows = table + (p * E + lv.offset) * F;
-      float* grad_rows = grad_table ? grad_table + (p * E + lv.offset) * F : nullptr;
       int64_t index[1 << D];
       float weight[1 << D], frac[D];
       for (int64_t n = 0; n < N; ++n) {
         if (!corners<D>(coords + (n * P + p) * D, lv, index, weight, frac)) continue;
-        const float* g = grad_out + n * L * F + l * F;
-        float grad[D] = {0.f};
-        for (int k = 0; k < (1 << D); ++k) {
-          if (grad_rows) {
+        for (int64_t g = 0; g < G; ++g) {
+          if (!grad_tables[g]) continue;
+          const float* go = grad_levels[g] + (l * N + n) * F;
+          float* grad_rows = grad_tables[g] + (p * E + lv.offset) * F;
+          for (int k = 0; k < (1 << D); ++k) {
             float* row = grad_rows + index[k] * F;
-            for (int f = 0; f < F; ++f) row[f] += weight[k] * g[f];
-          }
-          if (mine) {
-            const float* row = rows + index[k] * F;
-            float dot = 0.f;
-            for (int f = 0; f < F; ++f) dot += g[f] * row[f];
-            // d weight_k / d frac_d: the other axes' factors, signed by the corner's bit on axis d.
-            for (int d = 0; d < D; ++d) {
-              float dw = ((k >> d) & 1) ? dot : -dot;
-              for (int e = 0; e < D; ++e)
-                if (e != d) dw *= ((k >> e) & 1) ? frac[e] : 1.f - frac[e];
-              grad[d] += dw;
-            }
+            for (int f = 0; f < F; ++f) row[f] += weight[k] * go[f];
           }
         }
-        if (mine)
-          for (int d = 0; d < D; ++d) mine[(n * P + p) * D + d] += scale * grad[d];
-      }
-    }
-    if (grad_coords) {
-#pragma omp for schedule(static)
-      for (int64_t i = 0; i < stride; ++i) {
-        float sum = 0.f;
-        for (int t = 0; t < threads; ++t) sum += buffers[t * stride + i];
-        grad_coords[i] = sum;
       }
     }
   }
 }
 
-torch::Tensor forward(torch::Tensor table, torch::Tensor coords, torch::Tensor resolution,
-                      torch::Tensor offset, torch::Tensor size) {
-  check_inputs(table, coords);
-  table = table.contiguous();
+// tables: G (P, E, F) tables of one layout (G = 1 or 2); returns G outputs (N, L * F).
+std::vector<torch::Tensor> forward(std::vector<torch::Tensor> tables, torch::Tensor coords, torch::Tensor resolution,
+                                   torch::Tensor offset, torch::Tensor size) {
+  TORCH_CHECK(tables.size() == 1 || tables.size() == 2, "hash_grid_cpu: one or two tables");
   coords = coords.contiguous();
+  std::vector<const float*> table_ptrs;
+  std::vector<float*> out_ptrs;
+  std::vector<torch::Tensor> outs;
+  for (auto& table : tables) {
+    check_inputs(table, coords);
+    TORCH_CHECK(table.sizes() == tables[0].sizes(), "hash_grid_cpu: tables of one layout");
+    table = table.contiguous();
+    table_ptrs.push_back(table.data_ptr<float>());
+  }
   const int64_t N = coords.size(0), P = coords.size(1), D = coords.size(2);
-  const int64_t E = table.size(1), F = table.size(2);
+  const int64_t E = tables[0].size(1), F = tables[0].size(2);
   const auto levels = make_levels(resolution, offset, size, D);
-  auto out = torch::empty({N, static_cast<int64_t>(levels.size()) * F}, table.options());
-  dispatch(D, F, [&](auto d, auto f) {
-    forward_impl<decltype(d)::value, decltype(f)::value>(table.data_ptr<float>(), coords.data_ptr<float>(),
-                                                         out.data_ptr<float>(), N, P, E, levels);
-  });
-  return out;
+  for (size_t g = 0; g < tables.size(); ++g) {
+    outs.push_back(torch::empty({N, static_cast<int64_t>(levels.size()) * F}, tables[0].options()));
+    out_ptrs.push_back(outs.back().data_ptr<float>());
+  }
+  {
+    pybind11::gil_scoped_release release;  // lets another Python thread run while the kernel does
+    dispatch(D, F, [&](auto d, auto f) {
+      forward_impl<decltype(d)::value, decltype(f)::value>(table_ptrs, coords.data_ptr<float>(), out_ptrs, N, P, E,
+                                                           levels);
+    });
+  }
+  return outs;
 }
 
-std::vector<torch::Tensor> backward(torch::Tensor grad_out, torch::Tensor table, torch::Tensor coords,
-                                    torch::Tensor resolution, torch::Tensor offset, torch::Tensor size,
-                                    bool need_table, bool need_coords) {
-  check_inputs(table, coords);
-  grad_out = grad_out.contiguous();
-  table = table.contiguous();
+// Returns the G table gradients (undefined where not needed) and the coordinate gradient (or undefined).
+std::vector<torch::Tensor> backward(std::vector<torch::Tensor> grad_outs, std::vector<torch::Tensor> tables,
+                                    torch::Tensor coords, torch::Tensor resolution, torch::Tensor offset,
+                                    torch::Tensor size, std::vector<bool> need_tables, bool need_coords) {
+  TORCH_CHECK(grad_outs.size() == tables.size() && need_tables.size() == tables.size(),
+              "hash_grid_cpu: one gradient and one flag per table");
   coords = coords.contiguous();
   const int64_t N = coords.size(0), P = coords.size(1), D = coords.size(2);
-  const int64_t E = table.size(1), F = table.size(2);
+  const int64_t E = tables[0].size(1), F = tables[0].size(2);
   const auto levels = make_levels(resolution, offset, size, D);
-  torch::Tensor grad_table, grad_coords;
-  if (need_table) grad_table = torch::zeros_like(table);
-  if (need_coords) grad_coords = torch::empty_like(coords);
-  float* gt = need_table ? grad_table.data_ptr<float>() : nullptr;
-  float* gc = need_coords ? grad_coords.data_ptr<float>() : nullptr;
-  dispatch(D, F, [&](auto d, auto f) {
-    backward_impl<decltype(d)::value, decltype(f)::value>(grad_out.data_ptr<float>(), table.data_ptr<float>(),
-                                                          coords.data_ptr<float>(), gt, gc, N, P, E, levels);
-  });
-  return {grad_table, grad_coords};
+  const int64_t L = levels.size();
+  std::vector<const float*> grad_ptrs, table_ptrs, level_ptrs;
+  std::vector<float*> grad_table_ptrs;
+  std::vector<torch::Tensor> results, grad_levels;
+  bool any_table = false;
+  for (size_t g = 0; g < tables.size(); ++g) {
+    check_inputs(tables[g], coords);
+    tables[g] = tables[g].contiguous();
+    grad_outs[g] = grad_outs[g].contiguous();
+    table_ptrs.push_back(tables[g].data_ptr<float>());
+    grad_ptrs.push_back(grad_outs[g].data_ptr<float>());
+    results.push_back(need_tables[g] ? torch::zeros_like(tables[g]) : torch::Tensor());
+    grad_table_ptrs.push_back(need_tables[g] ? results.back().data_ptr<float>() : nullptr);
+    // Level-major copy of the output gradient for the table pass (one transpose instead of L * P strided reads).
+    grad_levels.push_back(need_tables[g] ? grad_outs[g].view({N, L, F}).transpose(0, 1).contiguous()
+                                         : torch::Tensor());
+    level_ptrs.push_back(need_tables[g] ? grad_levels.back().data_ptr<float>() : nullptr);
+    any_table = any_table || need_tables[g];
+  }
+  torch::Tensor grad_coords = need_coords ? torch::empty_like(coords) : torch::Tensor();
+  {
+    pybind11::gil_scoped_release release;
+    dispatch(D, F, [&](auto d, auto f) {
+      constexpr int kD = decltype(d)::value, kF = decltype(f)::value;
+      if (any_table)
+        table_backward_impl<kD, kF>(level_ptrs, coords.data_ptr<float>(), grad_table_ptrs, N, P, E, levels);
+      if (need_coords)
+        coords_backward_impl<kD, kF>(grad_ptrs, table_ptrs, coords.data_ptr<float>(),
+                                     grad_coords.data_ptr<float>(), N, P, E, levels);
+    });
+  }
+  results.push_back(grad_coords);
+  return results;
 }
 
 }  // namespace
 
 PYBIND11_MODULE(TORCH_EXTENSION_NAME, m) {
-  m.def("forward", &forward, "hash grid forward (CPU)");
-  m.def("backward", &backward, "hash grid backward (CPU)");
+  m.def("forward", &forward, "hash grid forward of one or two tables (CPU)");
+  m.def("backward", &backward, "hash grid backward of one or two tables (CPU)");
 }

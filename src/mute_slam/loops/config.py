@@ -27,6 +27,8 @@ class TrackingConfig:
         lr_decay: the learning rates decay exponentially to this fraction by the last iteration (1 = off).
         outlier_factor: rays whose depth error exceeds this many times the median are left out (reference
             code: 20; 0 = keep all).
+        stop_below: stop early once an iteration moves the pose by less than this (translation in metres
+            and quaternion components, whichever is larger); 0 = always run ``iters``.
     """
 
     iters: int = 10
@@ -39,6 +41,7 @@ class TrackingConfig:
     border: int = 20
     constant_velocity: bool = True
     outlier_factor: float = 20.0
+    stop_below: float = 0.0
 
 
 @dataclass
@@ -94,3 +97,18 @@ class BundleAdjustmentConfig:
     keyframes: int = 40
     iters: int = 10
     rays: int = 4000
+
+
+@dataclass
+class ConcurrencyConfig:
+    """Tracking beside mapping (paper: mapping runs in its own thread while tracking goes on).
+
+    Args:
+        enabled: run allocation, mapping, keyframing and BA on a worker thread; each frame is tracked
+            against the map as it is at that moment. Off: the phases run one after the other, bit-reproducibly
+            on one thread.
+        max_lag: frames the worker may fall behind before tracking waits for it.
+    """
+
+    enabled: bool = False
+    max_lag: int = 2

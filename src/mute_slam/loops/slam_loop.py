@@ -10,11 +10,13 @@ from mute_slam.geometry import constant_velocity
 from mute_slam.hooks import SLAMHooks
 from mute_slam.keyframing import Keyframing
 from mute_slam.loops.bundle_adjustment_loop import BundleAdjustmentLoop
-from mute_slam.loops.config import BundleAdjustmentConfig, MappingConfig, TrackingConfig
+from mute_slam.loops.config import BundleAdjustmentConfig, ConcurrencyConfig, MappingConfig, TrackingConfig
 from mute_slam.loops.mapping_loop import MappingLoop
+from mute_slam.loops.mapping_worker import MappingWorker
 from mute_slam.loops.tracking_loop import TrackingLoop
 from mute_slam.map.allocation import SubmapAllocation
 from mute_slam.map.optimiser import MapOptimiser
+from mute_slam.map.scene import Scene
 from mute_slam.objective import Objective
 from mute_slam.state import SLAMState
 from mute_slam.structures import Frame
@@ -34,7 +36,9 @@ class SLAMLoop:
                            for it in iters: rays of G global keyframes, step map + keyframe poses
 
     Phase hooks ``on_<phase>_start/_end`` fire around each phase (the end hook with what the phase
-    produced); ``on_submap_added`` and ``on_keyframe_added`` fire when the loop has created one.
+    produced); ``on_submap_added`` and ``on_keyframe_added`` fire when the loop has created one. With
+    concurrency on, the map side (allocation to BA) runs on a worker thread, its hooks fire there, in the
+    same order per frame; tracking waits when the worker is ``max_lag`` frames behind.
 
     Args:
         tracking, mapping, bundle_adjustment: the phases' hyper-parameters.
@@ -42,16 +46,19 @@ class SLAMLoop:
         mapping_objective: what mapping and BA minimise.
         allocation: when a sub-map is due and its box.
         keyframing: which frames become keyframes.
+        concurrency: tracking beside mapping (off: the phases run in order).
     """
 
     def __init__(self, tracking: TrackingConfig, mapping: MappingConfig, bundle_adjustment: BundleAdjustmentConfig,
                  tracking_objective: Objective, mapping_objective: Objective, allocation: SubmapAllocation,
-                 keyframing: Keyframing) -> None:
+                 keyframing: Keyframing, concurrency: ConcurrencyConfig | None = None) -> None:
         self.tracking = TrackingLoop(tracking)
         self.mapping = MappingLoop(mapping)
         self.bundle_adjustment = BundleAdjustmentLoop(bundle_adjustment, lr_pose=mapping.lr_pose)
         self.tracking_objective, self.mapping_objective = tracking_objective, mapping_objective
         self.allocation, self.keyframing = allocation, keyframing
+        self.concurrency = concurrency or ConcurrencyConfig()
+        self.worker: MappingWorker | None = None
         self.frames_done = 0
         self.frame_seconds: list[float] = []
 
@@ -64,14 +71,33 @@ class SLAMLoop:
         return constant_velocity(previous[1], previous[0])
 
     def step(self, state: SLAMState, optimiser: MapOptimiser, frame: Frame, hooks: SLAMHooks | None = None) -> None:
-        """Process ``frame``: reads and writes ``state``, steps ``optimiser``, tells ``hooks``."""
+        """Process ``frame``: reads and writes ``state``, steps ``optimiser``, tells ``hooks``.
+
+        With concurrency on, the frame is tracked here against the map as it is, and its map side
+        (allocation, mapping, keyframing, BA) is queued for the worker thread; the first frame, which has
+        no map to track against, runs whole."""
         start = time.perf_counter()
         hooks = hooks or SLAMHooks()
+        if not self.concurrency.enabled or len(state.trajectory) == 0:
+            self.synchronise()
+            self.track(state, state.scene, state.generator, frame, hooks)
+            self.map_side(state, optimiser, frame, hooks)
+        else:
+            worker = self._worker(state, optimiser)
+            worker.wait(at_most=max(0, self.concurrency.max_lag - 1))
+            self.track(state, state.scene.tracking_view(), state.tracking_generator, frame, hooks)
+            worker.submit(frame, hooks)
+        self.frames_done += 1
+        self.frame_seconds.append(time.perf_counter() - start)
+
+    def track(self, state: SLAMState, scene: Scene, generator: torch.Generator, frame: Frame,
+              hooks: SLAMHooks) -> None:
+        """The initial pose, tracking against ``scene`` (skipped at the first frame), the pose recorded."""
         first = len(state.trajectory) == 0
         pose = self.initial_pose(state, frame)
         if not first:
             hooks.on_tracking_start(frame)
-            self.tracking.setup(state.scene, self.tracking_objective, frame, pose, state.generator,
+            self.tracking.setup(scene, self.tracking_objective, frame, pose, generator,
                                 no_velocity=len(state.trajectory) == 1)
             tracked = self.tracking.run()
             pose = tracked.pose
@@ -79,7 +105,11 @@ class SLAMLoop:
         if not first:
             hooks.on_tracking_end(frame, tracked)
 
-        bound = self.allocation.new_bound(state.scene.multimap, frame, pose, state.generator)
+    def map_side(self, state: SLAMState, optimiser: MapOptimiser, frame: Frame, hooks: SLAMHooks) -> None:
+        """Allocation, mapping, keyframing and BA for a tracked ``frame``."""
+        first = len(state.scene.multimap) == 0
+        bound = self.allocation.new_bound(state.scene.multimap, frame, state.trajectory.pose(frame.index),
+                                          state.generator)
         if bound is not None:
             state.scene.multimap.add_submap(bound)
             optimiser.add_submap(len(state.scene.multimap) - 1)
@@ -99,10 +129,29 @@ class SLAMLoop:
             hooks.on_bundle_adjustment_start(frame)
             self.bundle_adjustment.setup(state, self.mapping_objective, optimiser)
             hooks.on_bundle_adjustment_end(frame, self.bundle_adjustment.run())
-        self.frames_done += 1
-        self.frame_seconds.append(time.perf_counter() - start)
+
+    def _worker(self, state: SLAMState, optimiser: MapOptimiser) -> MappingWorker:
+        if self.worker is None:
+            # The cores are split between tracking (this thread) and mapping (the worker).
+            threads = max(1, torch.get_num_threads() // 2)
+            torch.set_num_threads(threads)
+            self.worker = MappingWorker(lambda frame, hooks: self.map_side(state, optimiser, frame, hooks), threads)
+        return self.worker
+
+    def synchronise(self) -> None:
+        """Wait until the worker has mapped every tracked frame (a consistent state: checkpoints, outputs)."""
+        if self.worker is not None:
+            self.worker.wait()
+
+    def close(self) -> None:
+        """Finish the queued frames and stop the worker thread (a later step starts a new one)."""
+        if self.worker is not None:
+            self.worker.wait()
+            self.worker.close()
+            self.worker = None
 
     def state_dict(self) -> dict:
+        self.synchronise()
         return {
             "frames_done": self.frames_done,
             "frame_seconds": list(self.frame_seconds),

@@ -41,7 +41,7 @@ class TrackingLoop(Loop):
 
     @property
     def done(self) -> bool:
-        return self.iteration >= self.iters
+        return self.iteration >= self.iters or self.converged
 
     def run(self) -> TrackingResult:
         with self.scene.frozen():
@@ -60,6 +60,7 @@ class TrackingLoop(Loop):
             pixels = valid_pixels(self.frame)
         self.best_loss, self.best_pose = float("inf"), self.initial_pose.clone()
         self.losses: list[float] = []
+        self.converged = False
         # The paper samples N_cam pixels once and optimises the pose on them; with the same rays (and
         # strata centres, no jitter) every iteration, losses are comparable and the best pose is meaningful.
         pick = torch.randint(0, pixels.shape[0], (self.config.rays,), generator=self.generator)
@@ -85,7 +86,13 @@ class TrackingLoop(Loop):
         decay = self.config.lr_decay ** (self.iteration / max(1, self.iters - 1))
         for group, lr in zip(self.optimizer.param_groups, (self.lr_rotation, self.lr_translation)):
             group["lr"] = lr * decay
+        if self.config.stop_below <= 0:
+            self.optimizer.step()
+            return
+        before = torch.cat([self.q.detach(), self.t.detach()])
         self.optimizer.step()
+        moved = float((torch.cat([self.q.detach(), self.t.detach()]) - before).abs().max())
+        self.converged = moved < self.config.stop_below
 
     def on_run_end(self) -> TrackingResult:
         return TrackingResult(self.losses, self.iteration, self.seconds, self.best_pose)

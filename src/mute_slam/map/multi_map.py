@@ -55,6 +55,8 @@ class MultiMap(nn.Module):
         Points outside every sub-map get zero features and owner -1.
         """
         owner = self.route(x)
+        if len(self.submaps) == 1 and bool((owner == 0).all()):
+            return (*self.submaps[0].encode(x), owner)  # the common case: no gather and scatter
         dim = self.feature_dim
         tsdf = x.new_zeros(x.shape[0], dim)
         color = x.new_zeros(x.shape[0], dim)
@@ -62,9 +64,9 @@ class MultiMap(nn.Module):
             index = (owner == k).nonzero().squeeze(1)
             if index.numel() == 0:
                 continue
-            points = x.index_select(0, index)
-            tsdf = tsdf.index_copy(0, index, submap.tsdf_encoder(points))
-            color = color.index_copy(0, index, submap.color_encoder(points))
+            tsdf_features, color_features = submap.encode(x.index_select(0, index))
+            tsdf = tsdf.index_copy(0, index, tsdf_features)
+            color = color.index_copy(0, index, color_features)
         return tsdf, color, owner
 
     def observed(self, x: torch.Tensor) -> list[int]:

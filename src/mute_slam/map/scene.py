@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import contextlib
+import copy
 from typing import Callable
 
 import torch
@@ -80,6 +81,17 @@ class Scene(nn.Module):
             yield
         finally:
             self.renderer.train(was_training)
+
+    def tracking_view(self) -> Scene:
+        """The scene for a tracker that runs beside the mapper: the hash tables are shared (large; the mapper's
+        updates reach the tracker as they happen, as in the paper's mapping thread), the decoders and the
+        renderer are copied (small; the mapper's in-place steps must not change them between the tracker's
+        forward and backward pass). Nothing in it requires gradients."""
+        shared = {id(p): p.detach() for p in self.multimap.parameters()}
+        view = copy.deepcopy(self, memo=shared)
+        for p in view.parameters():
+            p.requires_grad_(False)
+        return view
 
     def parameter_count(self) -> int:
         return sum(p.numel() for p in self.parameters())

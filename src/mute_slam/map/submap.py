@@ -8,6 +8,7 @@ import torch
 from torch import nn
 
 from mute_slam.components.base import Encoder
+from mute_slam.components.hash_encoder import HashGridEncoder
 
 EncoderFactory = Callable[[torch.Tensor], Encoder]
 
@@ -19,6 +20,10 @@ class SubMap(nn.Module):
         bound: (2, 3) world box ``[min; max]`` in metres.
         encoder_factory: builds one encoder for a box (called twice: TSDF, then colour).
     """
+
+    # One lookup pass for both tables where the encoders allow it; False encodes them one after the other
+    # (the same values; ``benchmarks/frame_time.py`` times both).
+    shared_lookup = True
 
     def __init__(self, bound: torch.Tensor, encoder_factory: EncoderFactory) -> None:
         super().__init__()
@@ -34,6 +39,15 @@ class SubMap(nn.Module):
     def volume(self) -> float:
         """Box volume in m^3."""
         return float((self.bound[1] - self.bound[0]).prod())
+
+    def encode(self, x: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+        """TSDF and colour features of world points ``x`` (N, 3) in this box; hash-grid encoders that read the
+        same corners (the default: one factory, one box) share one lookup pass."""
+        tsdf, color = self.tsdf_encoder, self.color_encoder
+        if self.shared_lookup and isinstance(tsdf, HashGridEncoder) and tsdf.shares_lookup_with(color):
+            tsdf_features, color_features = tsdf.encode_with([color], x)
+            return tsdf_features, color_features
+        return tsdf(x), color(x)
 
     def contains(self, x: torch.Tensor) -> torch.Tensor:
         """(N,) mask of world points ``x`` (N, 3) inside the closed box."""

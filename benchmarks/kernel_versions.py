@@ -1,0 +1,76 @@
+"""The compiled hash-grid kernel of another git revision against the current one, in one process.
+
+One sub-map's TSDF and colour tri-plane tables (paper sizing, 8 x 6 x 4 m box) at ray-like points, forward
+and backward as tracking needs it (point gradient only) and as mapping does (table and point gradients).
+The old kernel encodes the two tables in two calls; the current one in one pass. Values are compared too.
+Run: ``python benchmarks/kernel_versions.py [--rev 06cb448] [--rays 1000]``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import subprocess
+import tempfile
+from pathlib import Path
+
+import torch
+
+import mute_slam  # noqa: F401 - CPU set-up
+from mute_slam import native
+from mute_slam.components import TriPlaneHashEncoder
+from mute_slam.encoding import cpp_kernel
+
+from encoder import BOX, ray_points, time_ms
+
+REPO = Path(__file__).resolve().parents[1]
+SOURCE = "src/mute_slam/encoding/hash_grid_cpu.cpp"
+
+
+def old_kernel(rev: str):
+    text = subprocess.run(["git", "show", f"{rev}:{SOURCE}"], cwd=REPO, capture_output=True, text=True, check=True)
+    path = Path(tempfile.mkdtemp()) / "hash_grid_cpu_old.cpp"
+    path.write_text(text.stdout)
+    module = native.load_extension(path)
+    if module is None:
+        raise SystemExit(f"cannot build the kernel of {rev}: {native.failure(path)}")
+    return module
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--rev", default="06cb448", help="the revision to compare with (default 06cb448)")
+    parser.add_argument("--rays", type=int, default=1000, help="rays x 40 samples (default 1000)")
+    parser.add_argument("--reps", type=int, default=9)
+    args = parser.parse_args()
+    old, new = old_kernel(args.rev), cpp_kernel.load()
+    torch.manual_seed(0)
+    encoder = TriPlaneHashEncoder(BOX, backend="cpp", init_scale=0.1)
+    layout = encoder.layout
+    levels = layout.level_tensors()
+    tables = [encoder.table.detach().clone(), encoder.table.detach().clone().uniform_(-0.1, 0.1)]
+    coords = encoder.grid_coordinates(encoder.normalise(ray_points(args.rays, 40))).contiguous()
+    grads = [torch.randn(coords.shape[0], layout.out_dim) for _ in tables]
+
+    def old_step(need_tables: bool):
+        outs = [old.forward(t, coords, *levels) for t in tables]
+        back = [old.backward(g, t, coords, *levels, need_tables, True) for g, t in zip(grads, tables)]
+        return outs, [b[0] for b in back], sum(b[1] for b in back)
+
+    def new_step(need_tables: bool):
+        outs = new.forward(tables, coords, *levels)
+        *table_grads, coord_grad = new.backward(grads, tables, coords, *levels, [need_tables] * 2, True)
+        return outs, table_grads, coord_grad
+
+    print(f"threads {torch.get_num_threads()}, {coords.shape[0]} points, two tables of {tables[0].numel() / 1e6:.2f} M")
+    print(f"{'case':<44} {args.rev + ' ms':>12} {'current ms':>12} {'speed-up':>9}")
+    for label, need in (("tracking (point gradient)", False), ("mapping (table + point gradients)", True)):
+        before, after = time_ms(lambda: old_step(need), args.reps), time_ms(lambda: new_step(need), args.reps)
+        print(f"{label:<44} {before:>12.1f} {after:>12.1f} {before / after:>8.2f}x")
+    (o_out, o_tab, o_pts), (n_out, n_tab, n_pts) = old_step(True), new_step(True)
+    same = all(torch.equal(a, b) for a, b in zip(o_out, n_out)) and all(torch.equal(a, b) for a, b in zip(o_tab, n_tab))
+    print(f"features and table gradients identical: {same}; point gradient max relative difference "
+          f"{float((o_pts - n_pts).abs().max() / o_pts.abs().max()):.1e}")
+
+
+if __name__ == "__main__":
+    main()
