@@ -9,7 +9,7 @@ Run, e.g.::
 
     python benchmarks/frame_time.py                                  # demo config, synthetic room, 30 frames
     python benchmarks/frame_time.py --config configs/tum.yaml --root ../shared/data/tum_fr1_xyz_37
-    python benchmarks/frame_time.py --frames 60 --variants baseline early_stop
+    python benchmarks/frame_time.py --frames 60 --variants default no_early_stop
 
 The last line is ``seconds per frame: <x>`` of the first variant.
 """
@@ -37,12 +37,11 @@ REPO = Path(__file__).resolve().parents[1]
 
 # name: overrides merged into the config's ``model`` section; ``_shared_lookup`` is SubMap.shared_lookup.
 VARIANTS: dict[str, dict] = {
-    "baseline": {},
-    "separate_lookups": {"_shared_lookup": False},
-    "early_stop_3e-4": {"tracking": {"stop_below": 3e-4}},
+    "default": {},  # the config as it is (tracking stops early at 3e-4, one lookup pass, sequential)
+    "no_early_stop": {"tracking": {"stop_below": 0.0}},
     "early_stop_6e-4": {"tracking": {"stop_below": 6e-4}},
+    "separate_lookups": {"_shared_lookup": False},
     "concurrent": {"concurrency": {"enabled": True}},
-    "concurrent_early_stop": {"concurrency": {"enabled": True}, "tracking": {"stop_below": 3e-4}},
 }
 
 # Op categories of the profile, by op-name fragment (first match wins), self CPU time.

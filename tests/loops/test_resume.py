@@ -32,10 +32,7 @@ def _command(tmp, runs, *extra):
             "--model.bundle_adjustment.min_keyframes", "2", "--trainer.logger.init_args.save_dir", str(runs), *extra]
 
 
-# One thread: the compiled kernel's parallel gradient accumulation orders float additions differently from
-# run to run (two uninterrupted 2-thread runs differed by 1e-4 m at frame 4 and 2.5 cm by frame 8, as small
-# differences flip which tracking iterate is best); single-threaded runs are bit-identical, so the resumed run
-# must be too.
+# One thread: the documented reproducible mode (a run and its resumed twin must agree to the last bit).
 ENV = {**os.environ, "OMP_NUM_THREADS": "1"}
 
 

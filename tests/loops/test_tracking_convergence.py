@@ -48,6 +48,11 @@ def render_frame(pose: torch.Tensor) -> Frame:
 
 
 def track(config: TrackingConfig, offset: torch.Tensor, no_velocity: bool = False) -> float:
+    return track_result(config, offset, no_velocity)[0]
+
+
+def track_result(config: TrackingConfig, offset: torch.Tensor, no_velocity: bool = False) -> tuple[float, int]:
+    """(translation error in metres, iterations run)."""
     scene = MuteSLAM(renderer=TSDFRenderer(beta=25.0, learnable_beta=False)).scene
     scene.field = corner_field
     scene.multimap.add_submap(torch.tensor([[-3.0, -3.0, -1.0], [1.5, 1.5, 3.0]]))
@@ -58,23 +63,41 @@ def track(config: TrackingConfig, offset: torch.Tensor, no_velocity: bool = Fals
     loop = TrackingLoop(config)
     objective = Objective(default_tracking_losses(), config.outlier_factor)
     loop.setup(scene, objective, render_frame(truth), guess, torch.Generator(), no_velocity=no_velocity)
-    pose = loop.run().pose
-    return float((pose[:3, 3] - truth[:3, 3]).norm())
+    result = loop.run()
+    return float((result.pose[:3, 3] - truth[:3, 3]).norm()), result.iterations
+
+
+FULL = {"rays": 500, "stop_below": 0.0}  # every iteration of the schedule runs
 
 
 def test_tracker_keeps_a_good_guess_and_closes_in_on_a_missed_one():
-    assert track(TrackingConfig(rays=500), torch.zeros(3)) < 0.001
+    assert track(TrackingConfig(**FULL), torch.zeros(3)) < 0.001
     offset = torch.tensor([0.004, -0.003, 0.003])  # 5.8 mm: a typical constant-velocity miss
-    settled = track(TrackingConfig(rays=500), offset)
+    settled = track(TrackingConfig(**FULL), offset)
     assert settled < 0.5 * offset.norm(), settled
     # A tracker that does not move (no iterations) keeps the whole miss.
-    assert abs(track(TrackingConfig(rays=500, iters=0), offset) - offset.norm()) < 1e-6
+    assert abs(track(TrackingConfig(**FULL, iters=0), offset) - offset.norm()) < 1e-6
 
 
 def test_first_tracked_frame_runs_long_enough_to_cover_a_whole_frame_of_motion():
     # Frame 1 starts from frame 0's pose (no velocity yet): about 2 cm off on the synthetic scenes.
     offset = torch.tensor([0.012, -0.010, 0.012])
-    plain = track(TrackingConfig(rays=500), offset)
-    first = track(TrackingConfig(rays=500), offset, no_velocity=True)
+    plain = track(TrackingConfig(**FULL), offset)
+    first = track(TrackingConfig(**FULL), offset, no_velocity=True)
     assert plain > 0.4 * offset.norm(), plain  # ten small steps stop half way (measured 10.5 mm of 19.7)
     assert first < 0.2 * offset.norm(), first  # measured 2.2 mm
+
+
+def test_default_early_stop_trades_a_little_convergence_for_fewer_iterations():
+    # The default stops once an Adam step moves the pose by < 0.3 mm: on the analytic corner after 4 of 10
+    # iterations, 2.9 mm from the truth where the full schedule ends 2.1 mm off (on the synthetic room, TUM and
+    # 7-Scenes the sequences' ATE was equal or better with it; see the README's speed table).
+    offset = torch.tensor([0.004, -0.003, 0.003])
+    full_error, full_iterations = track_result(TrackingConfig(**FULL), offset)
+    error, iterations = track_result(TrackingConfig(rays=500), offset)
+    assert full_iterations == 10 and iterations < 10
+    assert error < 0.6 * offset.norm() and error < full_error + 1e-3, (error, full_error)
+    exact_error, exact_iterations = track_result(TrackingConfig(rays=500), torch.zeros(3))
+    assert exact_error < 0.001 and exact_iterations < 10
+    # A threshold no step reaches stops nothing.
+    assert track_result(TrackingConfig(rays=500, stop_below=1e-9), offset)[1] == 10

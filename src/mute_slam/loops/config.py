@@ -28,7 +28,10 @@ class TrackingConfig:
         outlier_factor: rays whose depth error exceeds this many times the median are left out (reference
             code: 20; 0 = keep all).
         stop_below: stop early once an iteration moves the pose by less than this (translation in metres
-            and quaternion components, whichever is larger); 0 = always run ``iters``.
+            and quaternion components, whichever is larger); 0 = always run ``iters``. Measured with
+            ``benchmarks/frame_time.py`` (2 threads): synthetic room 40 frames 1.29 -> 1.08 s/frame, over
+            200 frames ATE 1.73 -> 1.53 cm (one thread); TUM fr1/xyz 37 frames 2.78 -> 1.87 s/frame, ATE
+            0.93 -> 0.99 cm; 6e-4 is faster still (TUM 1.60 s/frame) but 1.07 cm.
     """
 
     iters: int = 10
@@ -41,7 +44,7 @@ class TrackingConfig:
     border: int = 20
     constant_velocity: bool = True
     outlier_factor: float = 20.0
-    stop_below: float = 0.0
+    stop_below: float = 3e-4
 
 
 @dataclass
