@@ -97,8 +97,11 @@ class MuteSLAM(L.LightningModule):
 
     @override
     def on_train_start(self) -> None:
-        # Lightning's manual optimisation counts optimiser steps (global_step) in its own wrapper.
-        self.map_optimiser.route_through(self.manual_backward, lambda: self.optimizers().step())
+        # Lightning's manual optimisation counts optimiser steps (global_step) in its own wrapper. Its wrapper
+        # belongs to the training step, so a mapping worker thread steps Adam directly (global_step then
+        # counts no map steps).
+        if not self.slam_loop.concurrency.enabled:
+            self.map_optimiser.route_through(self.manual_backward, lambda: self.optimizers().step())
 
     @override
     def training_step(self, batch: Frame, batch_idx: int) -> None:

@@ -94,3 +94,37 @@ def test_state_dict_waits_for_the_worker(frames):
     assert state["mapping"]["runs"] == 4
     system.slam_loop.close()
     assert system.slam_loop.worker is None
+
+
+def test_concurrent_fit_under_a_trainer_checkpoints_a_consistent_state(tmp_path):
+    # Under a Trainer the worker steps Adam itself (Lightning's wrapper belongs to the training step) and
+    # FrameCheckpoint waits for it, so a checkpoint holds every tracked frame mapped.
+    import lightning as L
+
+    from mute_slam.callbacks import FrameCheckpoint
+    from mute_slam.data import SyntheticDataModule
+
+    saved: list[dict] = []
+
+    class Recording(FrameCheckpoint):
+        def save(self, trainer, pl_module, path):
+            super().save(trainer, pl_module, path)
+            saved.append({"frames": len(pl_module.state.trajectory), "pending": pl_module.slam_loop.worker.pending
+                          if pl_module.slam_loop.worker else 0})
+
+    system = MuteSLAM(tracking=TrackingConfig(iters=2, rays=200),
+                      mapping=MappingConfig(every=1, iters=2, rays=300, first_iters=3),
+                      bundle_adjustment=BundleAdjustmentConfig(enabled=False),
+                      concurrency=ConcurrencyConfig(enabled=True, max_lag=3))
+    logger = L.pytorch.loggers.CSVLogger(tmp_path)
+    trainer = L.Trainer(max_epochs=1, accelerator="cpu", logger=logger, enable_checkpointing=False,
+                        enable_progress_bar=False, enable_model_summary=False, num_sanity_val_steps=0,
+                        callbacks=[Recording(every=2)])
+    trainer.fit(system, datamodule=SyntheticDataModule(frames=6, width=64, height=48, root=str(tmp_path / "c")))
+    assert sorted(system.state.trajectory.estimated) == list(range(6))
+    assert system.slam_loop.mapping.progress.runs == 6
+    assert system.slam_loop.mapping.progress.iterations == 3 + 5 * 2
+    decoder_weight = system.scene.decoder_parameters()[0]
+    assert int(system.map_optimiser.optimizer.state[decoder_weight]["step"]) == 3 + 5 * 2
+    assert saved and all(s["pending"] == 0 for s in saved)
+    assert (tmp_path / "lightning_logs" / "version_0" / "checkpoints" / "last.ckpt").is_file()
