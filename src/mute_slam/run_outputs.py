@@ -1,7 +1,7 @@
 """What a finished run writes into its run folder: trajectories (TUM format), metrics.json and eval.json.
 
-The one writer of a run's outputs: ATE is computed here once (by :func:`mute_slam.metrics.trajectory_report.trajectory_report`,
-pairing by time stamp) for both JSON files.
+The one writer of a run's outputs: ATE is computed here once (by
+:func:`mute_slam.metrics.trajectory_report.trajectory_report`, pairing by time stamp) for both JSON files.
 """
 
 from __future__ import annotations
