@@ -42,6 +42,7 @@ VARIANTS: dict[str, dict] = {
     "early_stop_6e-4": {"tracking": {"stop_below": 6e-4}},
     "separate_lookups": {"_shared_lookup": False},
     "concurrent": {"concurrency": {"enabled": True}},
+    "stratified_16": {"renderer": {"init_args": {"n_stratified": 16}}},  # half the free-space samples
 }
 
 # Op categories of the profile, by op-name fragment (first match wins), self CPU time.
