@@ -55,16 +55,14 @@ class MultiMap(nn.Module):
         Points outside every sub-map get zero features and owner -1.
         """
         owner = self.route(x)
-        if len(self.submaps) == 1 and bool((owner == 0).all()):
-            return (*self.submaps[0].encode(x), owner)  # the common case: no gather and scatter
-        dim = self.feature_dim
-        tsdf = x.new_zeros(x.shape[0], dim)
-        color = x.new_zeros(x.shape[0], dim)
-        for k, submap in enumerate(self.submaps):
-            index = (owner == k).nonzero().squeeze(1)
-            if index.numel() == 0:
-                continue
-            tsdf_features, color_features = submap.encode(x.index_select(0, index))
+        parts = [(k, (owner == k).nonzero().squeeze(1)) for k in range(len(self.submaps))]
+        parts = [(k, index) for k, index in parts if index.numel()]
+        if len(parts) == 1 and parts[0][1].numel() == x.shape[0]:  # one sub-map owns every point: no scatter
+            return (*self.submaps[parts[0][0]].encode(x), owner)
+        tsdf = x.new_zeros(x.shape[0], self.feature_dim)
+        color = x.new_zeros(x.shape[0], self.feature_dim)
+        for k, index in parts:
+            tsdf_features, color_features = self.submaps[k].encode(x.index_select(0, index))
             tsdf = tsdf.index_copy(0, index, tsdf_features)
             color = color.index_copy(0, index, color_features)
         return tsdf, color, owner
