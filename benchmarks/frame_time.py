@@ -23,14 +23,14 @@ import statistics
 import time
 from pathlib import Path
 
-import numpy as np
 import torch
 import yaml
 
 import mute_slam  # noqa: F401 - CPU set-up
 from mute_slam.hooks import PhaseResult, SLAMHooks, TrackingResult
 from mute_slam.map.submap import SubMap
-from mute_slam.metrics import TooFewPairs, paired_ate
+from mute_slam.metrics import TooFewPairs
+from mute_slam.metrics.trajectory_report import trajectory_ate
 from mute_slam.run_config import instantiate
 
 REPO = Path(__file__).resolve().parents[1]
@@ -115,11 +115,8 @@ def run(config: dict, variant: dict, profile: bool = False) -> dict:
     wall = time.perf_counter() - start
     seconds = system.slam_loop.frame_seconds
     state = system.state
-    _, stamps, estimated, truth = state.trajectory.arrays()
-    known = state.trajectory.known().numpy()
     try:
-        ate = paired_ate(np.asarray(stamps), estimated[:, :3, 3].numpy(), np.asarray(stamps)[known],
-                         truth[known, :3, 3].numpy()).rmse
+        ate = trajectory_ate(state.trajectory).rmse
     except TooFewPairs:
         ate = float("nan")
     frames = len(seconds)

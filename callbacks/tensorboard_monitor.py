@@ -10,13 +10,13 @@ import warnings
 
 import numpy as np
 import torch
-
 from typing_extensions import override
 
 from mute_slam.callbacks.slam_callback import SLAMCallback
 from mute_slam.geometry import pixel_rays
 from mute_slam.hooks import PhaseResult, TrackingResult
-from mute_slam.metrics import TooFewPairs, paired_ate
+from mute_slam.metrics import TooFewPairs
+from mute_slam.metrics.trajectory_report import trajectory_ate
 from mute_slam.trajectory import Trajectory
 
 
@@ -40,11 +40,8 @@ def _phase_scalars(prefix: str, result: PhaseResult) -> dict[str, float]:
 
 def ate_so_far(trajectory: Trajectory) -> float | None:
     """ATE RMSE of the frames tracked so far (the same pairing and alignment as ``eval.json``)."""
-    _, stamps, estimated, ground_truth = trajectory.arrays()
-    known = trajectory.known().numpy()
-    stamps = np.asarray(stamps)
     try:
-        return paired_ate(stamps, estimated[:, :3, 3].numpy(), stamps[known], ground_truth[known, :3, 3].numpy()).rmse
+        return trajectory_ate(trajectory).rmse
     except TooFewPairs:
         return None
 

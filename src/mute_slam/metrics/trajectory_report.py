@@ -8,8 +8,9 @@ from pathlib import Path
 import numpy as np
 
 from mute_slam.errors import DataError
-from mute_slam.metrics.ate import TooFewPairs, paired_ate
+from mute_slam.metrics.ate import AlignedError, TooFewPairs, paired_ate
 from mute_slam.metrics.plotting import plot_trajectory
+from mute_slam.trajectory import Trajectory
 
 
 def ate_protocol(max_difference: float) -> dict:
@@ -30,3 +31,13 @@ def trajectory_report(est_stamps, estimated: np.ndarray, gt_stamps, ground_truth
                         f"ATE RMSE {ate.rmse * 100:.2f} cm over {ate.pairs} poses")
     return {"ate_rmse_m": ate.rmse, "ate_mean_m": ate.mean, "ate_median_m": ate.median, "ate_max_m": ate.max,
             "ate_pairs": ate.pairs, "ate_protocol": ate_protocol(max_difference)}
+
+
+def trajectory_ate(trajectory: Trajectory, max_difference: float = 0.02) -> AlignedError:
+    """ATE of a trajectory in memory, its frames with a finite ground-truth pose, the same pairing and alignment
+    as :func:`trajectory_report` (raises :class:`TooFewPairs` below 3 such frames)."""
+    _, stamps, estimated, ground_truth = trajectory.arrays()
+    known = trajectory.known().numpy()
+    stamps = np.asarray(stamps)
+    return paired_ate(stamps, estimated[:, :3, 3].numpy(), stamps[known], ground_truth[known, :3, 3].numpy(),
+                      max_difference)
