@@ -34,10 +34,9 @@ def evaluate_trajectory(run_dir: str | Path, max_difference: float = 0.02, plot:
 
 def run_dataset(run_dir: Path):
     """The data set a run used, rebuilt from its saved ``config.yaml``."""
-    from mute_slam.run_config import instantiate, read_run_config
+    from mute_slam.run_config import instantiate_data, read_run_config
 
-    _, data = instantiate(read_run_config(run_dir / "config.yaml"), with_data=True)
-    return data.dataset
+    return instantiate_data(read_run_config(run_dir / "config.yaml")).dataset
 
 
 def observing_views(dataset, every: int) -> list[View]:

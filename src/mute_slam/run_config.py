@@ -39,20 +39,33 @@ def read_run_config(path: Path) -> dict:
 
 def instantiate(config: dict, with_data: bool = False):
     """(model, data module or None) built from the sections of :func:`read_run_config`."""
+    built = _build(config, model=True, data=with_data)
+    return built.model, built.get("data")
+
+
+def instantiate_data(config: dict):
+    """The data module alone, without building the model (``eval`` needs only the frames)."""
+    return _build(config, model=False, data=True).data
+
+
+def _build(config: dict, model: bool, data: bool):
     from jsonargparse import ArgumentParser
 
     import mute_slam.components  # noqa: F401 - short class names in the config resolve to imported classes
-    from mute_slam.data import FrameDataModule
     from mute_slam.plugins import load_plugins
-    from mute_slam.system import MuteSLAM
 
     load_plugins()
     parser = ArgumentParser(exit_on_error=False)
-    parser.add_class_arguments(MuteSLAM, "model", fail_untyped=False)
-    add_policy_arguments(parser)
-    sections = {key: config.get(key) or {} for key in ("model", "submaps", "keyframes")}
-    if with_data:
+    sections = {}
+    if model:
+        from mute_slam.system import MuteSLAM
+
+        parser.add_class_arguments(MuteSLAM, "model", fail_untyped=False)
+        add_policy_arguments(parser)
+        sections.update({key: config.get(key) or {} for key in ("model", "submaps", "keyframes")})
+    if data:
+        from mute_slam.data import FrameDataModule
+
         parser.add_subclass_arguments(FrameDataModule, "data")
         sections["data"] = config["data"]
-    built = parser.instantiate_classes(parser.parse_object(sections))
-    return built.model, built.get("data")
+    return parser.instantiate_classes(parser.parse_object(sections))
