@@ -85,6 +85,7 @@ def test_concurrent_tracking_maps_every_frame_in_order_and_tracks_well(frames):
 
 
 def test_state_dict_waits_for_the_worker(frames):
+    threads = torch.get_num_threads()
     system = MuteSLAM(tracking=TrackingConfig(iters=2, rays=200), mapping=MappingConfig(every=1, iters=3, rays=500,
                       first_iters=5), concurrency=ConcurrencyConfig(enabled=True, max_lag=3))
     for index in range(4):
@@ -94,6 +95,7 @@ def test_state_dict_waits_for_the_worker(frames):
     assert state["mapping"]["runs"] == 4
     system.slam_loop.close()
     assert system.slam_loop.worker is None
+    assert torch.get_num_threads() == threads  # the cores split between tracker and worker are given back
 
 
 def test_concurrent_fit_under_a_trainer_checkpoints_a_consistent_state(tmp_path):

@@ -132,8 +132,9 @@ class SLAMLoop:
 
     def _worker(self, state: SLAMState, optimiser: MapOptimiser) -> MappingWorker:
         if self.worker is None:
-            # The cores are split between tracking (this thread) and mapping (the worker).
-            threads = max(1, torch.get_num_threads() // 2)
+            # The cores are split between tracking (this thread) and mapping (the worker) until close().
+            self.threads_before = torch.get_num_threads()
+            threads = max(1, self.threads_before // 2)
             torch.set_num_threads(threads)
             self.worker = MappingWorker(lambda frame, hooks: self.map_side(state, optimiser, frame, hooks), threads)
         return self.worker
@@ -144,11 +145,13 @@ class SLAMLoop:
             self.worker.wait()
 
     def close(self) -> None:
-        """Finish the queued frames and stop the worker thread (a later step starts a new one)."""
+        """Finish the queued frames, stop the worker thread (a later step starts a new one) and give this
+        thread its cores back."""
         if self.worker is not None:
             self.worker.wait()
             self.worker.close()
             self.worker = None
+            torch.set_num_threads(self.threads_before)
 
     def state_dict(self) -> dict:
         self.synchronise()
