@@ -17,8 +17,8 @@ import torch
 import mute_slam  # noqa: F401 - CPU set-up
 from mute_slam.components import TSDFRenderer
 from mute_slam.data import SyntheticDataset
-from mute_slam.loops import BundleAdjustmentConfig, MappingConfig, TrackingConfig
 from mute_slam.hooks import TrackingResult
+from mute_slam.loops import BundleAdjustmentConfig, MappingConfig, TrackingConfig
 from mute_slam.loops.tracking_loop import TrackingLoop
 from mute_slam.system import MuteSLAM
 

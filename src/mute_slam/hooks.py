@@ -1,7 +1,8 @@
 """What the SLAM loop tells observers: one typed call per event, and what each phase produced.
 
-The loop knows nothing of Lightning; :class:`mute_slam.system.MuteSLAM` forwards these calls to the
-Trainer's :class:`mute_slam.callbacks.SLAMCallback`s with ``(trainer, pl_module, ...)`` in front.
+The loop knows nothing of Lightning; under a Trainer, :class:`mute_slam.callbacks.CallbackHooks` forwards
+these calls to the Trainer's :class:`mute_slam.callbacks.SLAMCallback`s with ``(trainer, pl_module, ...)`` in
+front.
 """
 
 from __future__ import annotations

@@ -17,8 +17,8 @@ def synthetic_cache_dir() -> Path:
 class SyntheticDataset(ReplicaDataset):
     """A procedural scene (``room`` or ``apartment``) with exact ground truth, needing no download.
 
-    The sequence is rendered once into a folder under ``root`` (Replica layout, see :func:`write_sequence`) and read
-    back like any Replica sequence, so SLAM sees exactly what ``mute-slam synth`` writes.
+    The sequence is rendered once into a folder under ``root`` (Replica layout, see :func:`write_sequence`)
+    and read back like any Replica sequence, so SLAM sees exactly what ``mute-slam synth`` writes.
 
     Args:
         scene: ``room`` (one room) or ``apartment`` (three rooms, needs several sub-maps).

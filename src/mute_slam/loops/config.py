@@ -109,7 +109,7 @@ class ConcurrencyConfig:
     Args:
         enabled: run allocation, mapping, keyframing and BA on a worker thread; each frame is tracked
             against the map as it is at that moment. Off: the phases run one after the other, bit-reproducibly
-            on one thread.
+            for a given thread count.
         max_lag: frames the worker may fall behind before tracking waits for it.
     """
 
