@@ -1,4 +1,4 @@
-"""A progress bar that counts frames (one batch is one frame) and shows frames/s and the ETA."""
+"""A progress bar that counts frames (one batch is one frame) and shows frames/s, the ETA and the sub-maps."""
 
 from __future__ import annotations
 
@@ -7,10 +7,41 @@ from typing_extensions import override
 
 
 class FrameProgressBar(TQDMProgressBar):
-    """Lightning's TQDM bar with the unit "frame", so its rate reads frames/s."""
+    """Lightning's TQDM bar reading ``Frames: 12/37 [..., 0.8frame/s, submaps=2]``: the frame count of the
+    sequence (a resumed run starts at its checkpoint's frame), no epoch and no logger version. It closes
+    before an error is printed, so the message gets a line of its own."""
+
+    @property
+    @override
+    def train_description(self) -> str:
+        return "Frames"
 
     @override
     def init_train_tqdm(self):
         bar = super().init_train_tqdm()
         bar.unit = "frame"
         return bar
+
+    @override
+    def on_train_epoch_start(self, trainer, pl_module) -> None:
+        data = trainer.datamodule
+        bar = self.train_progress_bar
+        bar.reset(total=len(data.dataset) if hasattr(data, "dataset") else None)
+        bar.n = bar.initial = pl_module.slam_loop.frames_done  # the rate counts this run's frames only
+        bar.refresh()
+
+    @override
+    def on_train_batch_end(self, trainer, pl_module, outputs, batch, batch_idx) -> None:
+        bar = self._train_progress_bar
+        if bar is not None and self._should_update(batch.index + 1, bar.total):
+            bar.n = batch.index + 1
+            bar.set_postfix(self.get_metrics(trainer, pl_module))
+
+    @override
+    def get_metrics(self, trainer, pl_module) -> dict:
+        return {"submaps": len(pl_module.scene.multimap)}
+
+    @override
+    def on_exception(self, trainer, pl_module, exception: BaseException) -> None:
+        if self._train_progress_bar is not None:
+            self._train_progress_bar.close()

@@ -32,4 +32,4 @@ submaps: {threshold: 0.2, expand: 1.0}
 keyframes: {every: 5}
 data:
   class_path: mute_slam.data.ReplicaDataModule
-  init_args: {root: data/Replica/room0, depth_scale: 6553.5}
+  init_args: {root: data/Replica/room0}  # depth scale: cam_params.json (else 6553.5)

@@ -1,12 +1,18 @@
-"""The ``mute-slam`` command: ``fit`` (LightningCLI), ``synth``, and component discovery."""
+"""The ``mute-slam`` command: ``fit`` (LightningCLI), ``synth``, ``mesh`` and ``eval``.
+
+An error the user can act on (bad input, a read-only or full disk) ends with one line naming the file or
+option and exit status 2 or 1; ``MUTE_SLAM_DEBUG=1`` shows its traceback as well.
+"""
 
 from __future__ import annotations
 
 import argparse
+import os
+import signal
 import sys
-from pathlib import Path
+import warnings
 
-from mute_slam.errors import DataError
+from mute_slam.errors import user_error
 
 _COMMANDS = {
     "fit": "run MUTE-SLAM on a sequence (mute-slam fit --config configs/<data set>.yaml)",
@@ -14,76 +20,51 @@ _COMMANDS = {
     "mesh": "extract the mesh of a checkpoint (mute-slam mesh --ckpt PATH --voxel 0.02 --out FILE.ply)",
     "eval": "evaluate a run folder: ATE and, with a ground-truth mesh, reconstruction metrics (eval.json)",
 }
-def latest_checkpoint(runs: Path) -> Path:
-    """``checkpoints/last.ckpt`` of the most recent run under ``runs`` (``<save_dir>/<name>``)."""
-    found = sorted(runs.glob("*/checkpoints/last.ckpt"), key=lambda p: p.stat().st_mtime)
-    if not found:
-        raise DataError(f"--ckpt_path last: no run under {runs} has checkpoints/last.ckpt (add FrameCheckpoint)")
-    return found[-1]
-
-
-def resolve_resume(config) -> None:
-    """``--ckpt_path last`` (or a checkpoint inside a run folder) continues that run in its own folder: the
-    checkpoint path is made explicit and the TensorBoard logger is pointed at the run's version."""
-    ckpt = config.get("ckpt_path")
-    logger = config.trainer.get("logger")
-    init = getattr(logger, "init_args", None)
-    if not ckpt or init is None or not hasattr(init, "save_dir"):
-        return
-    runs = Path(init.save_dir) / (init.get("name") or "lightning_logs")
-    path = latest_checkpoint(runs) if ckpt == "last" else Path(ckpt)
-    if not path.is_file():
-        raise DataError(f"--ckpt_path: checkpoint not found: {path}")
-    config.ckpt_path = str(path)
-    if path.parent.name == "checkpoints" and path.parent.parent.parent.resolve() == runs.resolve():
-        init.version = path.parent.parent.name
-
-
-def run_fit(argv: list[str]) -> int:
-    from lightning.pytorch.cli import LightningCLI
-
-    import mute_slam.components  # noqa: F401 - short class names in YAML resolve to imported classes
-    from mute_slam.data import FrameDataModule
-    from mute_slam.plugins import load_plugins
-    from mute_slam.run_config import add_policy_arguments
-    from mute_slam.system import MuteSLAM
-
-    class MuteSLAMCLI(LightningCLI):
-        def add_arguments_to_parser(self, parser) -> None:
-            add_policy_arguments(parser)
-
-        def before_instantiate_classes(self) -> None:
-            resolve_resume(self.config[self.subcommand])
-
-        def after_fit(self) -> None:
-            metrics = self.model.run_metrics
-            if "ate_rmse_m" in metrics:
-                print(f"ATE RMSE: {metrics['ate_rmse_m'] * 100:.2f} cm over {metrics['ate_pairs']} poses")
-            print(f"sub-maps: {metrics.get('submaps')}, seconds per frame: {metrics.get('seconds_per_frame') or 0:.2f}")
-            print(f"run folder: {self.trainer.log_dir}")
-
-    load_plugins()
-    MuteSLAMCLI(
-        MuteSLAM,
-        FrameDataModule,
-        subclass_mode_data=True,
-        auto_configure_optimizers=False,
-        save_config_kwargs={"overwrite": True},
-        parser_kwargs={"parser_mode": "omegaconf"},
-        args=["fit", *argv],
-    )
-    return 0
 
 
 def _parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="mute-slam",
         description="MUTE-SLAM: neural RGB-D SLAM with multiple tri-plane hash-encoded sub-maps.",
+        epilog="Set MUTE_SLAM_DEBUG=1 to see the traceback of an error.",
     )
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     for name, text in _COMMANDS.items():
         sub.add_parser(name, help=text, add_help=False)
     return parser
+
+
+def _one_line_warnings() -> None:
+    """mute-slam's own warnings as ``mute-slam: warning: ...`` lines, without the source line Python adds."""
+    from mute_slam.errors import DataWarning
+
+    default = warnings.showwarning
+
+    def show(message, category, filename, lineno, file=None, line=None):
+        if issubclass(category, DataWarning):
+            print(f"mute-slam: warning: {message}", file=file or sys.stderr)
+        else:
+            default(message, category, filename, lineno, file, line)
+
+    warnings.showwarning = show
+
+
+def _run(command: str, argv: list[str]) -> int:
+    if command == "synth":
+        from mute_slam.synthetic.command import main as synth
+
+        return synth(argv)
+    if command == "mesh":
+        from mute_slam.mesh_command import main as mesh
+
+        return mesh(argv)
+    if command == "eval":
+        from mute_slam.eval_command import main as evaluate
+
+        return evaluate(argv)
+    from mute_slam.fit_command import run_fit
+
+    return run_fit(argv)
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -92,23 +73,19 @@ def main(argv: list[str] | None = None) -> int:
     if not argv or argv[0] not in _COMMANDS:
         _parser().parse_args(argv or ["--help"])
         return 0
+    _one_line_warnings()
+    if hasattr(signal, "SIGXFSZ"):  # past a file-size limit a write fails with EFBIG instead of killing us
+        signal.signal(signal.SIGXFSZ, signal.SIG_IGN)
     try:
-        if argv[0] == "synth":
-            from mute_slam.synthetic.command import main as synth
-
-            return synth(argv[1:])
-        if argv[0] == "mesh":
-            from mute_slam.mesh_command import main as mesh
-
-            return mesh(argv[1:])
-        if argv[0] == "eval":
-            from mute_slam.eval_command import main as evaluate
-
-            return evaluate(argv[1:])
-        return run_fit(argv[1:])
-    except DataError as error:  # bad input: one line naming the file or option, no traceback
-        print(f"mute-slam {argv[0]}: error: {error}", file=sys.stderr)
-        return 2
+        return _run(argv[0], argv[1:])
+    except Exception as error:
+        reported = user_error(error)
+        if reported is None or os.environ.get("MUTE_SLAM_DEBUG"):
+            raise
+        message, code = reported
+        sys.stderr.flush()
+        print(f"mute-slam {argv[0]}: error: {message}", file=sys.stderr)
+        return code
 
 
 if __name__ == "__main__":

@@ -5,22 +5,15 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from mute_slam.errors import DataError
-
 
 def load_system(ckpt: Path, config: Path | None = None):
     """A :class:`mute_slam.system.MuteSLAM` rebuilt from a run's ``config.yaml`` (next to ``checkpoints/`` by
     default) with the checkpoint's sub-maps, decoders, poses and keyframes."""
-    import torch
-
+    from mute_slam.checkpoint import read_checkpoint
     from mute_slam.run_config import instantiate, read_run_config
 
-    if not ckpt.is_file():
-        raise DataError(f"checkpoint not found: {ckpt}")
+    checkpoint = read_checkpoint(ckpt)
     system, _ = instantiate(read_run_config(config or ckpt.resolve().parent.parent / "config.yaml"))
-    checkpoint = torch.load(ckpt, map_location="cpu", weights_only=False)
-    if "mute_slam" not in checkpoint:
-        raise DataError(f"{ckpt} is not a mute-slam checkpoint")
     system.on_load_checkpoint(checkpoint)
     system.load_state_dict(checkpoint["state_dict"])
     return system

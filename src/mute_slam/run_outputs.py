@@ -6,13 +6,16 @@ The one writer of a run's outputs: ATE is computed here once (by
 
 from __future__ import annotations
 
+import warnings
 from pathlib import Path
 
 import numpy as np
 
 from mute_slam.atomic import atomic_write_json
+from mute_slam.errors import DataWarning
 from mute_slam.loops import SLAMLoop
 from mute_slam.metrics.trajectory_report import trajectory_report
+from mute_slam.runs import FAILED_MARKER
 from mute_slam.state import SLAMState
 from mute_slam.trajectory_io import write_tum
 
@@ -25,16 +28,18 @@ def run_folder(trainer) -> Path | None:
     return Path(trainer.log_dir)
 
 
-def write_run_outputs(run_dir: str | Path, state: SLAMState, loop: SLAMLoop, gt_mesh: Path | None = None) -> dict:
-    """Write ``trajectory/estimated.tum``, and with ground truth ``trajectory/groundtruth.tum``,
-    ``trajectory/trajectory.png`` and ``eval.json`` (ATE and its protocol); then ``metrics.json`` (counts,
-    time per frame, the same ATE). Returns the metrics."""
+def write_run_outputs(run_dir: str | Path, state: SLAMState, loop: SLAMLoop, gt_mesh: Path | None = None,
+                      status: str = "finished") -> dict:
+    """Write ``trajectory/estimated.tum`` first (small and the most valuable), and with ground truth
+    ``trajectory/groundtruth.tum``, ``trajectory/trajectory.png`` and ``eval.json`` (ATE and its protocol);
+    then ``metrics.json`` (``status``, counts, time per frame, the same ATE). Returns the metrics."""
     run_dir = Path(run_dir)
     trajectory = run_dir / "trajectory"
     indices, stamps, estimated, ground_truth = state.trajectory.arrays()
     write_tum(trajectory / "estimated.tum", stamps, estimated.numpy())
     seconds = loop.frame_seconds
     metrics = {
+        "status": status,
         "frames": len(indices),
         "submaps": len(state.scene.multimap),
         "keyframes": len(state.keyframes),
@@ -48,7 +53,12 @@ def write_run_outputs(run_dir: str | Path, state: SLAMState, loop: SLAMLoop, gt_
         evaluation = trajectory_report(stamps, estimated.numpy(), gt_stamps, gt, trajectory / "trajectory.png")
         atomic_write_json(run_dir / "eval.json", evaluation)
         metrics.update(evaluation)
+    elif known.any():
+        warnings.warn(f"only {int(known.sum())} of {len(known)} frames have a finite ground-truth pose; ATE needs 3: "
+                      "no eval.json", DataWarning, stacklevel=2)
     if gt_mesh is not None:
         metrics["gt_mesh"] = str(Path(gt_mesh).resolve())
     atomic_write_json(run_dir / "metrics.json", metrics)
+    if status == "finished":
+        (run_dir / FAILED_MARKER).unlink(missing_ok=True)  # a resumed run that finishes is no longer failed
     return metrics

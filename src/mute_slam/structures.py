@@ -111,6 +111,7 @@ class Frame:
         camera: intrinsics of this frame.
         pose: (4, 4) float32 ground-truth camera-to-world (OpenCV axes), or None where unknown.
         timestamp: the data set's own time stamp in seconds, else the frame index.
+        source: where the frame was read from (its depth image), so a message about the frame names the file.
     """
 
     index: int
@@ -119,6 +120,7 @@ class Frame:
     camera: Camera
     pose: torch.Tensor | None = None
     timestamp: float | None = None
+    source: str = ""
 
     def __post_init__(self) -> None:
         h, w = self.camera.height, self.camera.width
@@ -135,4 +137,9 @@ class Frame:
     def to(self, device) -> Frame:
         """The same frame with its tensors on ``device``."""
         pose = None if self.pose is None else self.pose.to(device)
-        return Frame(self.index, self.rgb.to(device), self.depth.to(device), self.camera, pose, self.timestamp)
+        return Frame(self.index, self.rgb.to(device), self.depth.to(device), self.camera, pose, self.timestamp,
+                     self.source)
+
+    def describe(self) -> str:
+        """``frame 12 (path/to/depth.png)``, for messages."""
+        return f"frame {self.index} ({self.source})" if self.source else f"frame {self.index}"

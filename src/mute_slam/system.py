@@ -105,18 +105,31 @@ class MuteSLAM(L.LightningModule):
 
     @override
     def training_step(self, batch: Frame, batch_idx: int) -> None:
+        # Nothing goes through self.log: TensorBoardMonitor writes every scalar keyed by frame index.
         self.step(batch, CallbackHooks(self.trainer, self))
-        self.log("submaps", float(len(self.scene.multimap)), prog_bar=True, batch_size=1)
+
+    @override
+    def on_train_epoch_end(self) -> None:
+        # Before any callback's on_train_end: the trajectory is written before meshes and checkpoints,
+        # which are larger and fail first on a full disk.
+        self.finish()
 
     @override
     def on_train_end(self) -> None:
-        self.slam_loop.close()
         self.map_optimiser.route_through(torch.Tensor.backward, self.map_optimiser.optimizer.step)
+
+    def finish(self, status: str = "finished") -> dict:
+        """Stop the loop and write the run's outputs (trajectory first), once; a failed or interrupted fit
+        calls it too, with its ``status``, to save the frames done so far. Returns the metrics."""
+        if self.run_metrics:
+            return self.run_metrics
+        self.slam_loop.close()
         folder = run_folder(self.trainer)
-        if folder is not None:
+        if folder is not None and self.slam_loop.frames_done:
             data = self.trainer.datamodule
             gt_mesh = data.dataset.gt_mesh_path if isinstance(data, FrameDataModule) else None
-            self.run_metrics = write_run_outputs(folder, self.state, self.slam_loop, gt_mesh)
+            self.run_metrics = write_run_outputs(folder, self.state, self.slam_loop, gt_mesh, status)
+        return self.run_metrics
 
     # ------------------------------------------------------------------------------------ checkpoints
     @override

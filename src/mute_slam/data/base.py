@@ -21,7 +21,8 @@ from mute_slam.structures import Camera, Frame
 
 # Raw units per metre of the common RGB-D formats, to name the likely one when a scale looks wrong.
 KNOWN_DEPTH_SCALES = (1000.0, 5000.0, 6553.5, 1.0)
-PLAUSIBLE_MEDIAN_DEPTH_M = (0.1, 20.0)
+PLAUSIBLE_MEDIAN_DEPTH_M = (0.1, 20.0)  # outside: a warning naming the likely scale
+POSSIBLE_MEDIAN_DEPTH_M = (0.01, 100.0)  # outside: no RGB-D sensor measures that, an error
 
 
 def require_dir(path: Path, what: str) -> Path:
@@ -155,7 +156,8 @@ def likely_depth_scale(median_raw: float) -> float:
 class FrameDataset(Dataset):
     """Frames of one RGB-D sequence, in order.
 
-    Readers set ``root`` (for messages) and ``depth_scale`` (raw units per metre).
+    Readers set ``root`` (for messages) and ``depth_scale`` (raw units per metre), and where the scale came
+    from (``depth_scale_source``: the option, or the file that set it).
 
     Args:
         stride: keep every ``stride``-th frame.
@@ -167,6 +169,7 @@ class FrameDataset(Dataset):
 
     root: Path
     depth_scale: float
+    depth_scale_source = "--data.depth_scale"
 
     def __init__(self, stride: int = 1, max_frames: int | None = None,
                  resize: tuple[int, int] | None = None, crop_edge: int = 0) -> None:
@@ -225,8 +228,11 @@ class FrameDataset(Dataset):
             raise IndexError(f"frame {index} out of range (sequence has {len(self)})")
         rgb, depth, camera, pose, stamp = self.read(index * self.stride)
         rgb, depth, camera = self._adjust(rgb, depth, camera)
+        source = self.source(index * self.stride)
         if not self._scale_checked:
-            self._check_depth_scale(depth)
+            self._check_depth_scale(depth, source)
+        if index == 0 and self.poses is not None:
+            self._check_poses()
         pose_t = None
         if pose is not None and np.isfinite(pose).all():
             pose_t = torch.from_numpy(np.asarray(pose, dtype=np.float32))
@@ -237,7 +243,12 @@ class FrameDataset(Dataset):
             camera=camera,
             pose=pose_t,
             timestamp=float(index) if stamp is None else float(stamp),
+            source=source,
         )
+
+    def source(self, raw_index: int) -> str:
+        """The file a frame's messages name: its depth image."""
+        return str(self.depth_paths[raw_index]) if raw_index < len(getattr(self, "depth_paths", ())) else ""
 
     def _adjust(self, rgb: np.ndarray, depth: np.ndarray, camera: Camera):
         import cv2
@@ -255,18 +266,30 @@ class FrameDataset(Dataset):
             rgb, depth = rgb[e:-e, e:-e], depth[e:-e, e:-e]
         return rgb, depth, camera
 
-    def _check_depth_scale(self, depth: np.ndarray) -> None:
-        self._scale_checked = True
+    def _check_poses(self) -> None:
+        used = np.asarray(self.poses)[: self.raw_length() : self.stride][: len(self)]
+        finite = np.isfinite(used).all(axis=(1, 2))
+        if not finite.all():
+            warnings.warn(f"{self.root}: {int((~finite).sum())} of {len(finite)} ground-truth poses are not finite "
+                          "(NaN or inf); those frames are tracked but left out of ATE", DataWarning, stacklevel=3)
+
+    def _check_depth_scale(self, depth: np.ndarray, source: str) -> None:
+        """Depth in the first frame with depth: a median beyond any RGB-D sensor's range is an error (the scale
+        is wrong, and the sub-maps would be sized in kilometres), an unusual one a warning; both name the
+        likely scale."""
         valid = depth[depth > 0]
         if valid.size == 0:
-            return
+            return  # the SLAM loop says what to do about a frame without depth
+        self._scale_checked = True
         median = float(np.median(valid))
+        likely = likely_depth_scale(median * self.depth_scale)
+        what = (f"{source or self.root}: median depth is {median:.3g} m with depth scale {self.depth_scale:g} "
+                f"({self.depth_scale_source})")
+        low, high = POSSIBLE_MEDIAN_DEPTH_M
+        if not low <= median <= high:
+            raise DataError(f"{what}, which no RGB-D sensor measures; the likely depth scale is {likely:g} "
+                            "raw units per metre")
         low, high = PLAUSIBLE_MEDIAN_DEPTH_M
         if not low <= median <= high:
-            likely = likely_depth_scale(median * self.depth_scale)
-            warnings.warn(
-                f"{self.root}: median depth is {median:.3g} m with depth scale {self.depth_scale:g}, outside "
-                f"{low:g}-{high:g} m; the likely depth scale is {likely:g}",
-                DataWarning,
-                stacklevel=3,
-            )
+            warnings.warn(f"{what}, outside {low:g}-{high:g} m; the likely depth scale is {likely:g}",
+                          DataWarning, stacklevel=3)

@@ -52,8 +52,9 @@ class FolderDataset(FrameDataset):
                  resize: tuple[int, int] | None = None, crop_edge: int = 0) -> None:
         super().__init__(stride, max_frames, resize, crop_edge)
         self.root = require_dir(Path(root), "frame")
-        self.camera, self.depth_scale = read_intrinsics_json(require_file(self.root / "intrinsics.json",
-                                                                          "intrinsics file"))
+        intrinsics = require_file(self.root / "intrinsics.json", "intrinsics file")
+        self.camera, self.depth_scale = read_intrinsics_json(intrinsics)
+        self.depth_scale_source = f"depth_scale in {intrinsics}"
         self.color_paths, self.depth_paths = list_frames(
             require_dir(self.root / "color", "color"), require_dir(self.root / "depth", "depth")
         )

@@ -13,7 +13,7 @@ from mute_slam.data.apartment import APARTMENT_DEPTH_SCALE, ApartmentDataset
 from mute_slam.data.base import FrameDataset
 from mute_slam.data.datamodule import FrameDataModule
 from mute_slam.data.folder import FolderDataset
-from mute_slam.data.replica import REPLICA_DEPTH_SCALE, ReplicaDataset
+from mute_slam.data.replica import ReplicaDataset
 from mute_slam.data.scannet import SCANNET_DEPTH_SCALE, ScanNetDataset
 from mute_slam.data.seven_scenes import SEVEN_SCENES_DEPTH_SCALE, SevenScenesDataset
 from mute_slam.data.synthetic import SyntheticDataset
@@ -49,10 +49,11 @@ class ReplicaDataModule(FrameDataModule):
 
     Args:
         root: the sequence folder (with ``results/`` and ``traj.txt``).
-        depth_scale: raw depth units per metre when no cam_params.json is found.
+        depth_scale: raw depth units per metre, winning over cam_params.json's; null = cam_params.json's
+            ``scale``, else 6553.5.
     """
 
-    def __init__(self, root: str = "data/Replica/room0", depth_scale: float = REPLICA_DEPTH_SCALE,
+    def __init__(self, root: str = "data/Replica/room0", depth_scale: float | None = None,
                  **frame_options) -> None:
         super().__init__(**frame_options)
         self.root, self.depth_scale = root, depth_scale

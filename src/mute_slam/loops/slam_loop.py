@@ -3,9 +3,11 @@
 from __future__ import annotations
 
 import time
+import warnings
 
 import torch
 
+from mute_slam.errors import DataError, DataWarning
 from mute_slam.geometry import constant_velocity
 from mute_slam.hooks import SLAMHooks
 from mute_slam.keyframing import Keyframing
@@ -20,6 +22,9 @@ from mute_slam.map.scene import Scene
 from mute_slam.objective import Objective
 from mute_slam.state import SLAMState
 from mute_slam.structures import Frame
+
+# Below this fraction of pixels with depth, a frame is not tracked or mapped (tracking samples its rays there).
+MIN_DEPTH_FRACTION = 0.001
 
 
 class SLAMLoop:
@@ -77,7 +82,12 @@ class SLAMLoop:
         (allocation, mapping, keyframing, BA) is queued for the worker thread; the first frame, which has
         no map to track against, runs whole."""
         start = time.perf_counter()
-        hooks = hooks or SLAMHooks()
+        if not self.skip_without_depth(state, frame):
+            self.run_phases(state, optimiser, frame, hooks or SLAMHooks())
+        self.frames_done += 1
+        self.frame_seconds.append(time.perf_counter() - start)
+
+    def run_phases(self, state: SLAMState, optimiser: MapOptimiser, frame: Frame, hooks: SLAMHooks) -> None:
         if not self.concurrency.enabled or len(state.trajectory) == 0:
             self.synchronise()
             self.track(state, state.scene, state.generator, frame, hooks)
@@ -87,8 +97,20 @@ class SLAMLoop:
             worker.wait(at_most=max(0, self.concurrency.max_lag - 1))
             self.track(state, state.scene.tracking_view(), state.tracking_generator, frame, hooks)
             worker.submit(frame, hooks)
-        self.frames_done += 1
-        self.frame_seconds.append(time.perf_counter() - start)
+
+    def skip_without_depth(self, state: SLAMState, frame: Frame) -> bool:
+        """A frame with (almost) no valid depth cannot be tracked or mapped: it keeps the motion model's pose,
+        with a warning. Without depth in the first frame there is nothing to start from: an error."""
+        valid = int((frame.depth > 0).sum())
+        if valid >= MIN_DEPTH_FRACTION * frame.depth.numel():
+            return False
+        what = f"{frame.describe()}: {valid} of {frame.depth.numel()} pixels have depth"
+        if len(state.trajectory) == 0:
+            raise DataError(f"{what}; the first frame needs depth to start the map (are these depth images, "
+                            "16-bit with 0 = no measurement?)")
+        warnings.warn(f"{what}; its pose is extrapolated and it is not mapped", DataWarning, stacklevel=3)
+        state.trajectory.record(frame, self.initial_pose(state, frame))
+        return True
 
     def track(self, state: SLAMState, scene: Scene, generator: torch.Generator, frame: Frame,
               hooks: SLAMHooks) -> None:

@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import torch
 
+from mute_slam.errors import DataError
 from mute_slam.geometry import backproject
 from mute_slam.keyframes import valid_pixels
 from mute_slam.map.multi_map import MultiMap
@@ -27,16 +28,19 @@ class SubmapAllocation:
         expand: l in metres (paper: 1 Replica, 1.5 ScanNet, 2.5 Apartment, 3 TUM).
         samples: points sampled per frame.
         outlier_factor: outlier cut on squared distance to the centroid, in multiples of its mean.
+        max_extent: the longest side a sub-map may have, in metres; a longer one means depth in the wrong
+            units (its tables would not fit in memory), an error naming the frame.
     """
 
     def __init__(self, threshold: float = 0.25, expand: float = 1.5, samples: int = 1000,
-                 outlier_factor: float = 10.0) -> None:
+                 outlier_factor: float = 10.0, max_extent: float = 50.0) -> None:
         if not 0 <= threshold < 1:
-            raise ValueError(f"submaps.threshold must be in [0, 1), got {threshold}")
-        if expand <= 0 or samples < 1 or outlier_factor <= 0:
-            raise ValueError(f"invalid submaps options: expand={expand}, samples={samples}, "
-                             f"outlier_factor={outlier_factor}")
+            raise DataError(f"submaps.threshold must be in [0, 1), got {threshold}")
+        if expand <= 0 or samples < 1 or outlier_factor <= 0 or max_extent <= 2 * expand:
+            raise DataError(f"invalid submaps options: expand={expand}, samples={samples}, "
+                            f"outlier_factor={outlier_factor}, max_extent={max_extent} (must exceed 2 x expand)")
         self.threshold, self.expand, self.samples, self.outlier_factor = threshold, expand, samples, outlier_factor
+        self.max_extent = max_extent
         self.last_outside_fraction = float("nan")
 
     def points(self, frame: Frame, pose: torch.Tensor, generator: torch.Generator) -> torch.Tensor:
@@ -59,7 +63,14 @@ class SubmapAllocation:
         if len(multimap) and self.last_outside_fraction <= self.threshold:
             return None
         region = torch.cat([outside, pose[:3, 3][None]])
-        return torch.stack([region.min(0).values - self.expand, region.max(0).values + self.expand])
+        bound = torch.stack([region.min(0).values - self.expand, region.max(0).values + self.expand])
+        extent = float((bound[1] - bound[0]).max())
+        if extent > self.max_extent:
+            depth = frame.depth[frame.depth > 0]
+            raise DataError(f"{frame.describe()}: a new sub-map would span {extent:.3g} m, more than "
+                            f"submaps.max_extent {self.max_extent:g} m (median depth {float(depth.median()):.3g} m): check "
+                            "--data.depth_scale (raw depth units per metre)")
+        return bound
 
     def state_dict(self) -> dict:
         return {"last_outside_fraction": self.last_outside_fraction}

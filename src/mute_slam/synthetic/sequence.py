@@ -5,13 +5,13 @@ from __future__ import annotations
 import json
 import os
 import shutil
-import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 import torch
 
+from mute_slam.atomic import temporary_folder
 from mute_slam.structures import Camera
 from mute_slam.synthetic.render import DEFAULT_CAMERA, render_frame
 from mute_slam.synthetic.scene import build_scene
@@ -74,7 +74,7 @@ def write_sequence(spec: SequenceSpec, out: str | Path, overwrite: bool = False)
     if out.exists() and any(out.iterdir()) and not overwrite:
         raise FileExistsError(f"{out} exists and is not empty (pass --overwrite to replace it)")
     out.parent.mkdir(parents=True, exist_ok=True)
-    tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.", dir=out.parent))
+    tmp = temporary_folder(out)
     try:
         results = tmp / "results"
         results.mkdir()

@@ -1,0 +1,30 @@
+"""Reading a mute-slam checkpoint, with one clear error for a missing, truncated or foreign file."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from mute_slam.errors import DataError
+
+
+def read_checkpoint(path: str | Path) -> dict:
+    """The checkpoint dictionary of ``path`` (a Lightning checkpoint with mute-slam's ``mute_slam`` entry)."""
+    import torch
+
+    path = Path(path)
+    if not path.is_file():
+        raise DataError(f"checkpoint not found: {path}")
+    try:
+        checkpoint = torch.load(path, map_location="cpu", weights_only=False)
+    except Exception as error:  # torch raises RuntimeError, EOFError, UnpicklingError, ValueError, ...
+        reason = (str(error).strip().splitlines() or [type(error).__name__])[0]
+        raise DataError(f"{path}: not a readable checkpoint, truncated or not a checkpoint ({reason}); "
+                        "an earlier one may be in the same folder") from None
+    if not isinstance(checkpoint, dict) or "mute_slam" not in checkpoint or "state_dict" not in checkpoint:
+        raise DataError(f"{path}: a PyTorch file but not a mute-slam checkpoint (no mute_slam entry)")
+    return checkpoint
+
+
+def frames_done(checkpoint: dict) -> int:
+    """How many frames the checkpointed run had processed: the index of the frame a resumed run starts at."""
+    return int(checkpoint["mute_slam"]["loop"]["frames_done"])

@@ -1,0 +1,143 @@
+"""``mute-slam fit``: LightningCLI with mute-slam's policy sections, resume by ``--ckpt_path last``, one run
+folder per fit, and a failed fit that saves what it has and leaves no run folder that looks like a run."""
+
+from __future__ import annotations
+
+import logging
+import warnings
+from dataclasses import dataclass
+from pathlib import Path
+
+from mute_slam.errors import DataError, RunError, user_error
+from mute_slam.runs import close_failed_run, latest_checkpoint, reserve_version
+
+
+def quiet_lightning() -> None:
+    """Lightning's start-up chatter (accelerator lines, a cloud-logging tip, a deprecation inside Lightning)
+    says nothing about a SLAM run; its warnings still show."""
+    for name in ("lightning.pytorch", "lightning.fabric"):
+        logging.getLogger(name).setLevel(logging.WARNING)
+    warnings.filterwarnings("ignore", message="LightningCLI's args parameter is intended")
+    warnings.filterwarnings("ignore", message=r".*isinstance\(treespec, LeafSpec\)")
+
+
+def _logger_args(config):
+    init = getattr(config.trainer.get("logger"), "init_args", None)
+    return init if init is not None and init.get("save_dir") else None
+
+
+def resolve_resume(config) -> None:
+    """``--ckpt_path last`` (or a checkpoint inside a run folder) continues that run in its own folder: the
+    checkpoint path is made explicit and checked, the TensorBoard logger is pointed at the run's version and
+    told to drop what the killed run logged after its checkpoint (TensorBoard's ``purge_step``)."""
+    from mute_slam.checkpoint import frames_done, read_checkpoint
+
+    ckpt, init = config.get("ckpt_path"), _logger_args(config)
+    if not ckpt:
+        return
+    runs = None if init is None else Path(init.save_dir) / (init.get("name") or "lightning_logs")
+    if ckpt == "last":
+        if runs is None:
+            raise DataError("--ckpt_path last needs a logger with a save_dir (trainer.logger)")
+        path = latest_checkpoint(runs)
+    else:
+        path = Path(ckpt)
+    checkpoint = read_checkpoint(path)
+    config.ckpt_path = str(path)
+    if runs is not None and path.parent.name == "checkpoints" and path.parent.parent.parent.resolve() == runs.resolve():
+        init.version = path.parent.parent.name
+        init.purge_step = frames_done(checkpoint)
+
+
+@dataclass
+class RunFolder:
+    path: Path
+    created: bool  # by this fit: removed again if the fit fails before saving anything
+
+
+def reserve_run_folder(config) -> RunFolder | None:
+    """The fit's run folder, created now so that two fits started at once get two folders."""
+    init = _logger_args(config)
+    if init is None:
+        return None
+    runs = Path(init.save_dir) / (init.get("name") or "lightning_logs")
+    if init.get("version") is not None:
+        version = init.version if isinstance(init.version, str) else f"version_{init.version}"
+        return RunFolder(runs / version, created=not (runs / version).exists())
+    init.version = reserve_version(runs)
+    return RunFolder(runs / f"version_{init.version}", created=True)
+
+
+class FitSession:
+    """One ``mute-slam fit``: what its failure handling needs to know (the run folder, the CLI once built)."""
+
+    def __init__(self) -> None:
+        self.folder: RunFolder | None = None
+        self.cli = None
+
+    def rescue(self, status: str, message: str) -> str:
+        """Save the trajectory of the frames done so far (and metrics.json with ``status``), if not yet saved,
+        then close the run folder; returns what is in it now, or why nothing could be saved."""
+        model = getattr(self.cli, "model", None)
+        note = ""
+        if model is not None and getattr(model, "_trainer", None) is not None:
+            try:
+                model.finish(status)
+            except Exception as error:  # a full disk may refuse this too: say so, keep the first error
+                reason, _ = user_error(error) or (str(error), 1)
+                note = f"; the trajectory could not be saved ({reason})"
+        if self.folder is None:
+            return note.removeprefix("; ")
+        return close_failed_run(self.folder.path, self.folder.created, message) + note
+
+
+def run_fit(argv: list[str]) -> int:
+    from lightning.pytorch.cli import LightningCLI
+
+    import mute_slam.components  # noqa: F401 - short class names in YAML resolve to imported classes
+    from mute_slam.data import FrameDataModule
+    from mute_slam.plugins import load_plugins
+    from mute_slam.run_config import add_policy_arguments
+    from mute_slam.system import MuteSLAM
+
+    session = FitSession()
+
+    class MuteSLAMCLI(LightningCLI):
+        def add_arguments_to_parser(self, parser) -> None:
+            add_policy_arguments(parser)
+
+        def before_instantiate_classes(self) -> None:
+            config = self.config[self.subcommand]
+            resolve_resume(config)
+            session.folder = reserve_run_folder(config)
+
+        def before_fit(self) -> None:
+            session.cli = self
+
+        def after_fit(self) -> None:
+            metrics = self.model.run_metrics
+            if "ate_rmse_m" in metrics:
+                print(f"ATE RMSE: {metrics['ate_rmse_m'] * 100:.2f} cm over {metrics['ate_pairs']} poses")
+            print(f"sub-maps: {metrics.get('submaps')}, seconds per frame: {metrics.get('seconds_per_frame') or 0:.2f}")
+            print(f"run folder: {self.trainer.log_dir}")
+
+    quiet_lightning()
+    load_plugins()
+    try:
+        MuteSLAMCLI(MuteSLAM, FrameDataModule, subclass_mode_data=True, auto_configure_optimizers=False,
+                    save_config_kwargs={"overwrite": True}, parser_kwargs={"parser_mode": "omegaconf"},
+                    args=["fit", *argv])
+    except SystemExit as exit_:
+        if session.cli is None or exit_.code in (0, None):
+            raise  # --help, or a parse error jsonargparse has reported
+        # Lightning turns Ctrl-C into a graceful stop and exit status 1
+        raise RunError(f"interrupted; {session.rescue('interrupted', 'interrupted (Ctrl-C)')}", 130) from None
+    except BaseException as error:
+        reported = user_error(error)
+        saved = session.rescue("failed", reported[0] if reported else f"{type(error).__name__}: {error}")
+        if reported is None:  # a bug: its traceback, after saving what can be saved
+            print(f"mute-slam fit: {saved}", flush=True)
+            raise
+        message, code = reported
+        raise RunError(f"{message}; {saved}" if saved else message, code) from error
+    return 0
