@@ -17,9 +17,8 @@ def read_checkpoint(path: str | Path) -> dict:
     try:
         checkpoint = torch.load(path, map_location="cpu", weights_only=False)
     except Exception as error:  # torch raises RuntimeError, EOFError, UnpicklingError, ValueError, ...
-        reason = (str(error).strip().splitlines() or [type(error).__name__])[0]
-        raise DataError(f"{path}: not a readable checkpoint, truncated or not a checkpoint ({reason}); "
-                        "an earlier one may be in the same folder") from None
+        reason = (str(error).strip().splitlines() or [type(error).__name__])[0].split(". ")[0]
+        raise DataError(f"{path}: not a readable checkpoint, truncated or not one ({reason})") from None
     if not isinstance(checkpoint, dict) or "mute_slam" not in checkpoint or "state_dict" not in checkpoint:
         raise DataError(f"{path}: a PyTorch file but not a mute-slam checkpoint (no mute_slam entry)")
     return checkpoint

@@ -79,16 +79,16 @@ class FitSession:
         """Save the trajectory of the frames done so far (and metrics.json with ``status``), if not yet saved,
         then close the run folder; returns what is in it now, or why nothing could be saved."""
         model = getattr(self.cli, "model", None)
-        note = ""
+        notes = []
         if model is not None and getattr(model, "_trainer", None) is not None:
             try:
                 model.finish(status)
             except Exception as error:  # a full disk may refuse this too: say so, keep the first error
                 reason, _ = user_error(error) or (str(error), 1)
-                note = f"; the trajectory could not be saved ({reason})"
-        if self.folder is None:
-            return note.removeprefix("; ")
-        return close_failed_run(self.folder.path, self.folder.created, message) + note
+                notes.append(f"the trajectory could not be saved ({reason})")
+        if self.folder is not None:
+            notes.insert(0, close_failed_run(self.folder.path, self.folder.created, message))
+        return "; ".join(note for note in notes if note)
 
 
 def run_fit(argv: list[str]) -> int:

@@ -54,8 +54,8 @@ def write_run_outputs(run_dir: str | Path, state: SLAMState, loop: SLAMLoop, gt_
         atomic_write_json(run_dir / "eval.json", evaluation)
         metrics.update(evaluation)
     elif known.any():
-        warnings.warn(f"only {int(known.sum())} of {len(known)} frames have a finite ground-truth pose; ATE needs 3: "
-                      "no eval.json", DataWarning, stacklevel=2)
+        warnings.warn(f"ATE needs 3 frames with a finite ground-truth pose, the run has {int(known.sum())} (of "
+                      f"{len(known)} frames): no eval.json", DataWarning, stacklevel=2)
     if gt_mesh is not None:
         metrics["gt_mesh"] = str(Path(gt_mesh).resolve())
     atomic_write_json(run_dir / "metrics.json", metrics)

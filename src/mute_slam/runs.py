@@ -45,11 +45,11 @@ def results_in(folder: Path) -> list[str]:
 def close_failed_run(folder: Path, created: bool, message: str) -> str:
     """After a failed fit: a folder this fit created that holds no results is removed (it would list as a
     run in TensorBoard); any other is kept and marked with a ``FAILED`` file. Returns a sentence for the
-    error message."""
+    error message ("" when the folder is removed: nothing of the run was there)."""
     kept = results_in(folder) if folder.is_dir() else []
     if created and not kept:
         shutil.rmtree(folder, ignore_errors=True)
-        return f"nothing was saved ({folder} removed)"
+        return ""
     try:
         (folder / FAILED_MARKER).write_text(message + "\n")
     except OSError:

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import shutil
+import warnings
 from contextlib import contextmanager
 
 import cv2
@@ -134,17 +135,32 @@ def test_bad_options():
         FolderDataset("x", resize=(640,))
 
 
-@pytest.mark.parametrize("stored_scale, claimed_scale, likely", [(1000.0, 1.0, "1000"), (5000.0, 6553.5, "5000")])
-def test_implausible_depth_scale_warns_with_the_likely_one(tmp_path, source, stored_scale, claimed_scale, likely):
+def _claim_depth_scale(tmp_path, source, stored_scale, claimed_scale):
     root = write_folder(tmp_path / "mine", source, depth_scale=stored_scale)
     intrinsics = root / "intrinsics.json"
     intrinsics.write_text(intrinsics.read_text().replace(f'"depth_scale": {stored_scale}',
                                                          f'"depth_scale": {claimed_scale}'))
-    data = FolderDataset(root)
-    if claimed_scale == 6553.5:  # 5000 vs 6553.5 is only a 30 % error: plausible depth, no warning
+    return FolderDataset(root)
+
+
+def test_plausible_depth_scale_is_silent(tmp_path, source):
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        _claim_depth_scale(tmp_path, source, 5000.0, 6553.5)[0]  # a 30 % error: plausible depth
+
+
+def test_unusual_depth_scale_warns_with_the_likely_one(tmp_path, source):
+    data = _claim_depth_scale(tmp_path, source, 1000.0, 30.0)  # a room at about 60 m
+    with pytest.warns(DataWarning, match="median depth is .* m with depth scale 30 \\(depth_scale in .*intrinsics"
+                                         ".json\\), outside 0.1-20 m; the likely depth scale is 1000"):
         data[0]
-        return
-    with pytest.warns(DataWarning, match=f"median depth .* outside 0.1-20 m; the likely depth scale is {likely}"):
+
+
+@pytest.mark.parametrize("stored_scale, claimed_scale, likely", [(1000.0, 1.0, "1000"), (5000.0, 5e6, "5000")])
+def test_absurd_depth_scale_is_an_error_naming_the_likely_one(tmp_path, source, stored_scale, claimed_scale, likely):
+    data = _claim_depth_scale(tmp_path, source, stored_scale, claimed_scale)
+    with raises_one_line(f"{data.depth_paths[0]}: median depth is .* which no RGB-D sensor measures; the likely "
+                         f"depth scale is {likely} raw units per metre"):
         data[0]
 
 

@@ -21,30 +21,47 @@ def replica():
     return ReplicaDataset(require_data("replica_office0_4frames") / "office0")
 
 
-def test_tum_association_keeps_every_rgb_frame_with_its_timestamp(tum):
-    # All 37 rgb frames have a depth image and a mocap pose within 0.08 s (the peers' tolerance).
-    assert len(tum) == 37
-    stamps = [tum[i].timestamp for i in (0, 36)]
-    assert stamps == pytest.approx([1305031102.175304, 1305031103.375327], abs=1e-6)
-    assert tum.camera.fx == pytest.approx(517.3) and tum.distortion is not None  # freiburg1 from the folder name
-
-
 def _stamps(path):
     return np.array([float(line.split()[0]) for line in path.read_text().splitlines() if not line.startswith("#")])
+
+
+def _associate_py(first, second, max_difference):
+    """TUM's associate.py, literally: every pair within the tolerance, closest first, each stamp once."""
+    potential = sorted((abs(a - b), a, b) for a in first for b in second if abs(a - b) < max_difference)
+    matches, free_first, free_second = [], set(first), set(second)
+    for _, a, b in potential:
+        if a in free_first and b in free_second:
+            free_first.remove(a)
+            free_second.remove(b)
+            matches.append((a, b))
+    return sorted(matches)
+
+
+def test_tum_association_is_associate_py_one_to_one(tum):
+    root = require_data("tum_fr1_xyz_37")
+    rgb, depth = _stamps(root / "rgb.txt"), _stamps(root / "depth.txt")
+    expected = _associate_py(rgb, depth, 0.02)
+    assert 30 <= len(expected) < 37  # nearest-stamp pairing would give a depth image to two frames here
+    names = {float(p.stem): p for p in (root / "depth").iterdir()}
+    got = [(tum.timestamps[i], float(tum.depth_paths[i].stem)) for i in range(len(tum))]
+    assert np.allclose(got, expected, rtol=0, atol=1e-6)
+    assert len({p.name for p in tum.depth_paths}) == len(tum)  # no depth image used twice
+    assert all(names[d] == p for (_, d), p in zip(got, tum.depth_paths))
+    assert tum[0].timestamp == pytest.approx(1305031102.175304, abs=1e-6)
+    assert tum.camera.fx == pytest.approx(517.3) and tum.distortion is not None  # freiburg1 from the folder name
 
 
 def test_tum_tighter_tolerance_drops_exactly_the_far_pairs():
     root = require_data("tum_fr1_xyz_37")
     rgb, depth = _stamps(root / "rgb.txt"), _stamps(root / "depth.txt")
-    gap = np.abs(rgb[:, None] - depth[None, :]).min(axis=1)  # brute-force nearest depth per rgb frame
-    tolerance = 0.015
-    tight = TUMDataset(root, max_dt=tolerance)
-    assert 0 < (gap >= tolerance).sum() < 37
-    assert len(tight) == (gap < tolerance).sum()
-    assert [tight[i].timestamp for i in range(len(tight))] == pytest.approx(rgb[gap < tolerance].tolist(), abs=1e-6)
+    tolerance = 0.012
+    expected = [a for a, _ in _associate_py(rgb, depth, tolerance)]
+    tight = TUMDataset(root, max_dt_depth=tolerance)
+    assert 0 < len(expected) < len(TUMDataset(root))
+    assert [tight[i].timestamp for i in range(len(tight))] == pytest.approx(expected, abs=1e-6)
 
 
-@pytest.mark.parametrize("i, j", [(0, 10), (0, 36)])
+@pytest.mark.parametrize("i, j", [(0, 10), (0, 31)])
 def test_tum_depth_reprojects_with_gt_poses(tum, i, j):
     a, b = tum[i], tum[j]
     error = reprojection_error(a, b, a.pose.double().numpy(), b.pose.double().numpy())

@@ -88,19 +88,21 @@ class TUMDataModule(FrameDataModule):
         intrinsics: ``[fx, fy, cx, cy]`` overriding the sensor's.
         distortion: ``[k1, k2, p1, p2, k3]`` overriding the sensor's (``[]`` for none).
         depth_scale: raw depth units per metre.
-        max_dt: rgb/depth/pose association tolerance in seconds.
+        max_dt: rgb-to-pose association tolerance in seconds (the peers' 0.08).
+        max_dt_depth: rgb-to-depth tolerance in seconds; pairs are one to one as TUM's ``associate.py`` (0.02).
     """
 
     def __init__(self, root: str = "data/TUM_RGBD/rgbd_dataset_freiburg1_desk", sensor: str = "auto",
                  intrinsics: list[float] | None = None, distortion: list[float] | None = None,
-                 depth_scale: float = TUM_DEPTH_SCALE, max_dt: float = 0.08, **frame_options) -> None:
+                 depth_scale: float = TUM_DEPTH_SCALE, max_dt: float = 0.08, max_dt_depth: float = 0.02,
+                 **frame_options) -> None:
         super().__init__(**frame_options)
         self.root, self.sensor, self.intrinsics, self.distortion = root, sensor, intrinsics, distortion
-        self.depth_scale, self.max_dt = depth_scale, max_dt
+        self.depth_scale, self.max_dt, self.max_dt_depth = depth_scale, max_dt, max_dt_depth
 
     def make_dataset(self) -> FrameDataset:
         return TUMDataset(self.root, self.sensor, self.intrinsics, self.distortion, self.depth_scale, self.max_dt,
-                          **self.frame_options)
+                          self.max_dt_depth, **self.frame_options)
 
 
 class ApartmentDataModule(FrameDataModule):

@@ -1,4 +1,5 @@
-"""TUM RGB-D sequences in their original layout, associated by nearest time stamp as the peers do."""
+"""TUM RGB-D sequences in their original layout: colour and depth paired one to one as TUM's ``associate.py``
+does, each pair with its nearest ground-truth pose as the peers do."""
 
 from __future__ import annotations
 
@@ -54,6 +55,27 @@ def nearest(reference: np.ndarray, queries: np.ndarray) -> tuple[np.ndarray, np.
     return order[pick], np.abs(ref[pick] - queries)
 
 
+def associate(first: np.ndarray, second: np.ndarray, max_difference: float) -> tuple[np.ndarray, np.ndarray]:
+    """Indices (i, j) pairing time stamps ``first[i]`` and ``second[j]`` one to one, as TUM's ``associate.py``:
+    of all pairs closer than ``max_difference`` the closest are taken first, each stamp at most once; the
+    pairs come back in ``first`` order."""
+    order = np.argsort(second)
+    ref = second[order]
+    candidates = []
+    for i, stamp in enumerate(first):
+        low, high = np.searchsorted(ref, [stamp - max_difference, stamp + max_difference])
+        candidates += [(abs(stamp - ref[k]), i, int(order[k])) for k in range(low, high)
+                       if abs(stamp - ref[k]) < max_difference]
+    used_first, used_second, pairs = set(), set(), []
+    for _, i, j in sorted(candidates):
+        if i not in used_first and j not in used_second:
+            used_first.add(i)
+            used_second.add(j)
+            pairs.append((i, j))
+    pairs.sort()
+    return np.array([p[0] for p in pairs], dtype=int), np.array([p[1] for p in pairs], dtype=int)
+
+
 def detect_sensor(root: Path) -> str | None:
     match = re.search(r"(?:freiburg|fr)_?([123])", str(root.resolve()).lower())
     return f"fr{match.group(1)}" if match else None
@@ -67,9 +89,11 @@ class TUMDataset(FrameDataset):
         <root>/depth/*.png            uint16 depth, metres = raw / 5000, registered to colour
         <root>/groundtruth.txt        optional 'timestamp tx ty tz qx qy qz qw' camera-to-world (mocap)
 
-    Each rgb frame takes the nearest depth image and the nearest ground-truth pose and is kept when both are
-    within ``max_dt`` seconds (the peers' association; without ground truth only depth must match). Frames
-    keep their rgb time stamp. Poses stay in the mocap frame (ATE aligns anyway).
+    Colour and depth images pair one to one within ``max_dt_depth`` seconds, closest pairs first (TUM's
+    ``associate.py``; a colour frame whose depth image went to a closer colour frame is dropped, never given
+    a depth image twice). Each pair takes the nearest ground-truth pose and is kept when it is within
+    ``max_dt`` seconds (the peers' tolerance; mocap runs at 100 Hz). Frames keep their rgb time stamp. Poses
+    stay in the mocap frame (ATE aligns anyway).
 
     Args:
         root: the sequence folder.
@@ -77,34 +101,35 @@ class TUMDataset(FrameDataset):
         intrinsics: ``[fx, fy, cx, cy]`` overriding the sensor's (for images of any size).
         distortion: ``[k1, k2, p1, p2, k3]`` overriding the sensor's; ``[]`` for none.
         depth_scale: raw depth units per metre.
-        max_dt: association tolerance in seconds.
+        max_dt: colour-to-pose association tolerance in seconds.
+        max_dt_depth: colour-to-depth association tolerance in seconds (``associate.py``'s default).
         stride, max_frames, resize, crop_edge: see :class:`FrameDataset` (the peers use resize [512, 384],
             crop_edge 8).
     """
 
     def __init__(self, root: str | Path, sensor: str = "auto", intrinsics: list[float] | None = None,
                  distortion: list[float] | None = None, depth_scale: float = TUM_DEPTH_SCALE,
-                 max_dt: float = 0.08, stride: int = 1, max_frames: int | None = None,
+                 max_dt: float = 0.08, max_dt_depth: float = 0.02, stride: int = 1, max_frames: int | None = None,
                  resize: tuple[int, int] | None = None, crop_edge: int = 0) -> None:
         super().__init__(stride, max_frames, resize, crop_edge)
         self.root = require_dir(Path(root), "TUM sequence")
         self.depth_scale = float(depth_scale)
         rgb_t, rgb_names = read_list(self.root / "rgb.txt")
         depth_t, depth_names = read_list(self.root / "depth.txt")
-        depth_i, depth_dt = nearest(depth_t, rgb_t)
-        keep = depth_dt < max_dt
+        rgb_i, depth_i = associate(rgb_t, depth_t, max_dt_depth)
         self.poses: np.ndarray | None = None
         gt_path = self.root / "groundtruth.txt"
         if gt_path.is_file():
             gt_t, gt_poses = read_tum(gt_path)
-            gt_i, gt_dt = nearest(gt_t, rgb_t)
-            keep &= gt_dt < max_dt
-            self.poses = gt_poses[gt_i[keep]]
-        if not keep.any():
-            raise DataError(f"{self.root}: no rgb frame has a depth image (and pose) within {max_dt} s")
-        self.timestamps = rgb_t[keep]
-        self.color_paths = [self.root / rgb_names[i] for i in np.flatnonzero(keep)]
-        self.depth_paths = [self.root / depth_names[j] for j in depth_i[keep]]
+            gt_i, gt_dt = nearest(gt_t, rgb_t[rgb_i])
+            keep = gt_dt < max_dt
+            rgb_i, depth_i, self.poses = rgb_i[keep], depth_i[keep], gt_poses[gt_i[keep]]
+        if not len(rgb_i):
+            raise DataError(f"{self.root}: no rgb frame has a depth image within {max_dt_depth} s (and a pose "
+                            f"within {max_dt} s)")
+        self.timestamps = rgb_t[rgb_i]
+        self.color_paths = [self.root / rgb_names[i] for i in rgb_i]
+        self.depth_paths = [self.root / depth_names[j] for j in depth_i]
         self.camera, self.distortion = self._calibration(sensor, intrinsics, distortion)
 
     def _calibration(self, sensor, intrinsics, distortion):
