@@ -123,6 +123,13 @@ def run_fit(argv: list[str]) -> int:
 
     quiet_lightning()
     load_plugins()
+    if "--help-all" in argv:
+        argv = [arg if arg != "--help-all" else "--help" for arg in argv]
+    elif {"-h", "--help"} & set(argv):
+        from mute_slam.fit_help import fit_help
+
+        print(fit_help())
+        return 0
     try:
         MuteSLAMCLI(MuteSLAM, FrameDataModule, subclass_mode_data=True, auto_configure_optimizers=False,
                     save_config_kwargs={"overwrite": True}, parser_kwargs={"parser_mode": "omegaconf"},
