@@ -20,14 +20,44 @@ from mute_slam.metrics.trajectory_report import trajectory_ate
 from mute_slam.trajectory import Trajectory
 
 
-def colorize(depth: np.ndarray, high: float) -> np.ndarray:
-    """(H, W, 3) uint8 RGB of a depth map (0 = black), 0..``high`` metres on OpenCV's TURBO colour map."""
+def colorize(values: np.ndarray, high: float) -> np.ndarray:
+    """(H, W, 3) uint8 RGB of a map (depth, error; 0 = black), 0..``high`` on OpenCV's TURBO colour map."""
     import cv2
 
-    scaled = np.clip(depth / max(high, 1e-6) * 255, 0, 255).astype(np.uint8)
+    scaled = np.clip(values / max(high, 1e-6) * 255, 0, 255).astype(np.uint8)
     rgb = cv2.cvtColor(cv2.applyColorMap(scaled, cv2.COLORMAP_TURBO), cv2.COLOR_BGR2RGB)
-    rgb[depth <= 0] = 0
+    rgb[values <= 0] = 0
     return rgb
+
+
+LABEL_HEIGHT = 14
+RGB_ERROR_HIGH = 0.2  # colour-map ends of the error tiles: mean |RGB error| and |depth error| in metres
+DEPTH_ERROR_HIGH_M = 0.1
+
+
+def _text(image: np.ndarray, text: str, x: int, y: int) -> None:
+    import cv2
+
+    cv2.putText(image, text, (x, y), cv2.FONT_HERSHEY_SIMPLEX, 0.33, (255, 255, 255), 1, cv2.LINE_AA)
+
+
+def tile(image: np.ndarray, title: str, scale: tuple[str, str] | None = None) -> np.ndarray:
+    """``image`` with its title above and, for a colour-mapped one, the colour bar below with its range
+    (``scale`` = the texts of its low and high end); images without a scale get an empty strip, so tiles
+    line up."""
+    import cv2
+
+    width = image.shape[1]
+    header = np.zeros((LABEL_HEIGHT, width, 3), np.uint8)
+    _text(header, title, 2, LABEL_HEIGHT - 4)
+    footer = np.zeros((2 * LABEL_HEIGHT, width, 3), np.uint8)
+    if scale is not None:
+        ramp = np.linspace(1e-3, 1.0, width, dtype=np.float32)[None].repeat(LABEL_HEIGHT // 2, 0)
+        footer[2: 2 + LABEL_HEIGHT // 2] = colorize(ramp, 1.0)
+        _text(footer, scale[0], 2, 2 * LABEL_HEIGHT - 3)
+        size = cv2.getTextSize(scale[1], cv2.FONT_HERSHEY_SIMPLEX, 0.33, 1)[0][0]
+        _text(footer, scale[1], width - size - 2, 2 * LABEL_HEIGHT - 3)
+    return np.concatenate([header, image, footer], 0)
 
 
 def _phase_scalars(prefix: str, result: PhaseResult) -> dict[str, float]:
@@ -140,7 +170,8 @@ class TensorBoardMonitor(SLAMCallback):
     # pieces
     @torch.no_grad()
     def panel(self, state, frame) -> np.ndarray:
-        """(2H, 3W, 3) uint8: input RGB | input depth | blank, rendered RGB | rendered depth | |depth error|."""
+        """uint8 image of six labelled tiles: input RGB | rendered RGB | |RGB error| over input depth |
+        rendered depth | |depth error|, each colour-mapped one with its colour bar and range."""
         import cv2
 
         camera = frame.camera
@@ -160,12 +191,18 @@ class TensorBoardMonitor(SLAMCallback):
             rendered_rgb[v, u] = output.rgb.clamp(0, 1).numpy()
             rendered_depth[v, u] = output.depth.numpy()
         high = float(depth.max()) if depth.max() > 0 else 1.0
-        error = np.where(depth > 0, np.abs(rendered_depth - depth), 0.0)
-        error_image = colorize(error, 0.1)  # 0-10 cm
-        top = np.concatenate([np.round(rgb * 255).astype(np.uint8), colorize(depth, high), np.zeros_like(error_image)], 1)
-        bottom = np.concatenate([np.round(rendered_rgb * 255).astype(np.uint8), colorize(rendered_depth, high),
-                                 error_image], 1)
-        return np.concatenate([top, bottom], 0)
+        valid = depth > 0
+        depth_error = np.where(valid, np.abs(rendered_depth - depth), 0.0)
+        rgb_error = np.where(valid[..., None], np.abs(rendered_rgb - rgb), 0.0).mean(-1)
+        metres = ("0 m", f"{high:.1f} m")
+        top = [tile(np.round(rgb * 255).astype(np.uint8), "input RGB"),
+               tile(np.round(rendered_rgb * 255).astype(np.uint8), "rendered RGB"),
+               tile(colorize(rgb_error, RGB_ERROR_HIGH), "|RGB error|", ("0", f"{RGB_ERROR_HIGH:g}"))]
+        bottom = [tile(colorize(depth, high), "input depth", metres),
+                  tile(colorize(rendered_depth, high), "rendered depth", metres),
+                  tile(colorize(depth_error, DEPTH_ERROR_HIGH_M), "|depth error|",
+                       ("0 cm", f"{DEPTH_ERROR_HIGH_M * 100:g} cm"))]
+        return np.concatenate([np.concatenate(top, 1), np.concatenate(bottom, 1)], 0)
 
     @staticmethod
     def trajectory_figure(trajectory: Trajectory):
