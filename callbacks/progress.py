@@ -23,7 +23,15 @@ class FrameProgressBar(TQDMProgressBar):
         return bar
 
     @override
+    def on_train_start(self, trainer, pl_module) -> None:
+        super().on_train_start(trainer, pl_module)
+        self._count_frames(trainer, pl_module)
+
+    @override
     def on_train_epoch_start(self, trainer, pl_module) -> None:
+        self._count_frames(trainer, pl_module)  # (Lightning skips this hook when it resumes mid-epoch)
+
+    def _count_frames(self, trainer, pl_module) -> None:
         data = trainer.datamodule
         bar = self.train_progress_bar
         bar.reset(total=len(data.dataset) if hasattr(data, "dataset") else None)

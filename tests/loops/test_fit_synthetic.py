@@ -117,6 +117,38 @@ def test_tensorboard_events_hold_the_monitor_scalars_images_and_mesh(run):
     assert {"mesh/final_VERTEX", "mesh/final_FACE", "mesh/final_COLOR"} <= set(tags["tensors"])
 
 
+def test_tensorboard_frame_panel_is_six_labelled_tiles_with_colour_bars(run):
+    import cv2
+    from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
+
+    from mute_slam.callbacks.tensorboard_monitor import LABEL_HEIGHT, colorize
+
+    folder, _ = run
+    events = EventAccumulator(str(folder), size_guidance={"images": 0})
+    events.Reload()
+    encoded = np.frombuffer(events.Images("images/frame")[-1].encoded_image_string, np.uint8)
+    panel = cv2.cvtColor(cv2.imdecode(encoded, cv2.IMREAD_COLOR), cv2.COLOR_BGR2RGB).astype(int)
+    width = panel.shape[1] // 3
+    row = panel.shape[0] // 2
+    height = row - 3 * LABEL_HEIGHT  # a title strip above each image, a colour-bar strip below
+    assert panel.shape[1] == 3 * width and height == round(width * 240 / 320)
+
+    def image(r, c):
+        return panel[r * row + LABEL_HEIGHT: r * row + LABEL_HEIGHT + height, c * width: (c + 1) * width]
+
+    def bar(r, c):
+        return panel[r * row + LABEL_HEIGHT + height + 2: r * row + LABEL_HEIGHT + height + 2 + LABEL_HEIGHT // 2,
+                     c * width: (c + 1) * width]
+
+    # The map renders the frame it was built from: the rendered tile looks like the input (JPEG-close).
+    assert np.abs(image(0, 1) - image(0, 0)).mean() < 25
+    ramp = colorize(np.linspace(1e-3, 1.0, width, dtype=np.float32)[None], 1.0)[0].astype(int)
+    for c in range(3):  # under each depth and error tile its colour map, low to high
+        assert np.abs(bar(1, c)[2] - ramp).mean() < 12
+    assert np.abs(bar(0, 0)).max() == 0  # the colour images have no bar
+    assert np.abs(bar(0, 2)[2] - ramp).mean() < 12  # the RGB error has one
+
+
 def test_mesh_command_rebuilds_the_map_from_the_last_checkpoint(run, tmp_path):
     folder, _ = run
     out = tmp_path / "from_ckpt.ply"

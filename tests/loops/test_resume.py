@@ -17,6 +17,9 @@ from mute_slam.trajectory_io import read_tum
 FRAMES = 12
 CALLBACKS = """trainer:
   callbacks:
+    - class_path: mute_slam.callbacks.FrameProgressBar
+    - class_path: mute_slam.callbacks.TensorBoardMonitor
+      init_args: {image_every: 3, render_width: 32}
     - class_path: mute_slam.callbacks.FrameCheckpoint
       init_args: {every: 2, keep: 1}
     - class_path: mute_slam.callbacks.MeshCheckpoint
@@ -39,12 +42,20 @@ ENV = {**os.environ, "OMP_NUM_THREADS": "1"}
 def _finish(command, cwd):
     done = subprocess.run(command, capture_output=True, text=True, cwd=cwd, check=False, env=ENV)
     assert done.returncode == 0, done.stderr[-3000:]
-    return cwd / done.stdout.strip().splitlines()[-1].removeprefix("run folder: ")
+    return cwd / done.stdout.strip().splitlines()[-1].removeprefix("run folder: "), done.stdout
+
+
+def _tensorboard_steps(folder, kind: str, tag: str) -> list[int]:
+    from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
+
+    events = EventAccumulator(str(folder), size_guidance={"scalars": 0, "images": 0})
+    events.Reload()
+    return [e.step for e in getattr(events, kind)(tag)]
 
 
 def test_sigkill_then_resume_matches_an_uninterrupted_run(tmp_path):
     (tmp_path / "callbacks.yaml").write_text(CALLBACKS)
-    reference = _finish(_command(tmp_path, tmp_path / "reference"), tmp_path)
+    reference, _ = _finish(_command(tmp_path, tmp_path / "reference"), tmp_path)
 
     runs = tmp_path / "runs"
     process = subprocess.Popen(_command(tmp_path, runs), cwd=tmp_path, stdout=subprocess.DEVNULL,
@@ -62,8 +73,15 @@ def test_sigkill_then_resume_matches_an_uninterrupted_run(tmp_path):
     assert process.wait() == -signal.SIGKILL
     assert not (checkpoints.parent / "metrics.json").exists()  # killed part-way, not finished
 
-    resumed = _finish(_command(tmp_path, runs, "--ckpt_path", "last"), tmp_path)
+    killed_at = newest_frame()
+    resumed, out = _finish(_command(tmp_path, runs, "--ckpt_path", "last"), tmp_path)
     assert resumed == checkpoints.parent  # the same run folder continues
+    # The bar counts the sequence's frames from where the checkpoint left off, with no epoch or version.
+    assert f"Frames: " in out and f"{killed_at + 1}/{FRAMES}" in out and "v_num" not in out and "Epoch" not in out
+    # TensorBoard: what the killed run logged after its checkpoint is purged, so curves continue cleanly.
+    assert len(list(resumed.glob("events.out.tfevents.*"))) == 2
+    assert _tensorboard_steps(resumed, "Scalars", "map/submaps") == list(range(FRAMES))
+    assert _tensorboard_steps(resumed, "Images", "images/frame") == [0, 3, 6, 9]
     assert sorted(p.name for p in (runs / "synthetic").iterdir()) == ["version_0"]
     assert not list(checkpoints.glob(".*"))  # the temporary file of a write the kill interrupted is gone
     meshes = sorted(p.name for p in (resumed / "mesh").iterdir())
