@@ -291,3 +291,29 @@ def test_help_lists_mute_slams_own_options_and_runs_start_quietly(tmp_path, caps
     noise = ("LightningCLI's args", "Tip:", "deprecated", "GPU available", "v_num", "Epoch 0")
     assert not [text for text in (out, *err) if any(n in text for n in noise)], (out, err)
     assert "Frames: 100%" in out and "3/3" in out  # the bar counts frames of the sequence
+
+
+def test_ctrl_c_saves_the_trajectory_so_far_and_exits_130(tmp_path):
+    import signal
+    import time
+
+    root = tum_copy(tmp_path, frames=12)
+    (tmp_path / "ckpt.yaml").write_text(CHECKPOINT_EVERY_2)
+    runs = tmp_path / "runs"
+    process = subprocess.Popen([sys.executable, "-m", "mute_slam.cli",
+                                *fit_args("tum.yaml", root, runs), "--config", str(tmp_path / "ckpt.yaml")],
+                               cwd=tmp_path, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    checkpoint = runs / "tum" / "version_0" / "checkpoints" / "last.ckpt"
+    deadline = time.time() + 300
+    while not checkpoint.exists():
+        assert process.poll() is None and time.time() < deadline, "the run ended before it could be stopped"
+        time.sleep(0.05)
+    process.send_signal(signal.SIGINT)
+    _, stderr = process.communicate(timeout=300)
+    folder = checkpoint.parent.parent
+    assert process.returncode == 130, stderr[-2000:]
+    assert stderr.splitlines()[-1].startswith(f"mute-slam fit: error: interrupted; saved in {folder}: "
+                                              "trajectory/estimated.tum")
+    metrics = json.loads((folder / "metrics.json").read_text())
+    assert metrics["status"] == "interrupted" and 2 <= metrics["frames"] < 12
+    assert len(read_tum(folder / "trajectory" / "estimated.tum")[0]) == metrics["frames"]

@@ -134,16 +134,18 @@ def run_fit(argv: list[str]) -> int:
         MuteSLAMCLI(MuteSLAM, FrameDataModule, subclass_mode_data=True, auto_configure_optimizers=False,
                     save_config_kwargs={"overwrite": True}, parser_kwargs={"parser_mode": "omegaconf"},
                     args=["fit", *argv])
-    except SystemExit as exit_:
-        if session.cli is None or exit_.code in (0, None):
+    except (SystemExit, KeyboardInterrupt) as stop:
+        if isinstance(stop, SystemExit) and (session.cli is None or stop.code in (0, None)):
             raise  # --help, or a parse error jsonargparse has reported
-        # Lightning turns Ctrl-C into a graceful stop and exit status 1
-        raise RunError(f"interrupted; {session.rescue('interrupted', 'interrupted (Ctrl-C)')}", 130) from None
-    except BaseException as error:
+        # Ctrl-C (Lightning turns it into a graceful stop and exit status 1 once the fit runs)
+        saved = session.rescue("interrupted", "interrupted (Ctrl-C)")
+        raise RunError("interrupted" + (f"; {saved}" if saved else ""), 130) from None
+    except Exception as error:
         reported = user_error(error)
         saved = session.rescue("failed", reported[0] if reported else f"{type(error).__name__}: {error}")
         if reported is None:  # a bug: its traceback, after saving what can be saved
-            print(f"mute-slam fit: {saved}", flush=True)
+            if saved:
+                print(f"mute-slam fit: {saved}", flush=True)
             raise
         message, code = reported
         raise RunError(f"{message}; {saved}" if saved else message, code) from error
