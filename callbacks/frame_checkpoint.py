@@ -8,6 +8,7 @@ import lightning as L
 from typing_extensions import override
 
 from mute_slam.atomic import atomic_write, remove_stale_temporaries
+from mute_slam.errors import DataError
 from mute_slam.run_outputs import run_folder
 
 
@@ -26,7 +27,7 @@ class FrameCheckpoint(L.Callback):
 
     def __init__(self, every: int = 10, keep: int = 0) -> None:
         if every < 1 or keep < 0:
-            raise ValueError(f"FrameCheckpoint needs every >= 1 and keep >= 0, got {every}, {keep}")
+            raise DataError(f"FrameCheckpoint needs every >= 1 and keep >= 0, got {every}, {keep}")
         self.every, self.keep = every, keep
 
     @staticmethod

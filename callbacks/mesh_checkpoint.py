@@ -8,6 +8,7 @@ from typing_extensions import override
 
 from mute_slam.atomic import remove_stale_temporaries
 from mute_slam.callbacks.slam_callback import CallbackHooks, SLAMCallback
+from mute_slam.errors import DataError
 from mute_slam.mesh import extract_mesh, write_mesh
 from mute_slam.run_outputs import run_folder
 
@@ -24,7 +25,7 @@ class MeshCheckpoint(SLAMCallback):
 
     def __init__(self, every: int = 0, voxel: float = 0.04, per_submap: bool = True) -> None:
         if every < 0 or voxel <= 0:
-            raise ValueError(f"MeshCheckpoint needs every >= 0 and voxel > 0, got {every}, {voxel}")
+            raise DataError(f"MeshCheckpoint needs every >= 0 and voxel > 0, got {every}, {voxel}")
         self.every, self.voxel, self.per_submap = every, voxel, per_submap
 
     @staticmethod

@@ -132,6 +132,16 @@ def test_a_sub_map_larger_than_the_limit_names_the_frame_and_the_option(tmp_path
     assert any("warning:" in line and "the likely depth scale is 5000" in line for line in err)
 
 
+@pytest.mark.parametrize("option, value, fragment", [
+    ("--keyframes.every", "0", "keyframes.every and keyframes.pixels must be >= 1, got 0"),
+    ("--submaps.max_extent", "1", "invalid submaps options"),
+])
+def test_an_invalid_option_is_one_line_and_leaves_no_run_folder(tmp_path, capsys, option, value, fragment):
+    code, err, _ = run_cli(fit_args("tum.yaml", tum_copy(tmp_path), tmp_path / "runs", option, value), capsys)
+    assert_one_line_error(code, err, 2, fragment)
+    assert version_folders(tmp_path / "runs", "tum") == []
+
+
 # ---------------------------------------------------------------------------------------------- disks
 def test_read_only_output_folder_is_an_environment_error(tmp_path, capsys, monkeypatch):
     root, runs = tum_copy(tmp_path), tmp_path / "readonly"

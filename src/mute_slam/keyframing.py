@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from mute_slam.errors import DataError
 from mute_slam.keyframes import KeyframeStore
 
 
@@ -18,7 +19,7 @@ class Keyframing:
 
     def __init__(self, every: int = 5, pixels: int = 8192) -> None:
         if every < 1 or pixels < 1:
-            raise ValueError(f"keyframes.every and keyframes.pixels must be >= 1, got {every}, {pixels}")
+            raise DataError(f"keyframes.every and keyframes.pixels must be >= 1, got {every}, {pixels}")
         self.every, self.pixels = every, pixels
 
     def due(self, frame_index: int, created_submap: bool, keyframes: KeyframeStore) -> bool:

@@ -6,6 +6,7 @@ import torch
 from torch import nn
 
 from mute_slam.components.base import Loss
+from mute_slam.errors import DataError
 from mute_slam.map.scene import Scene
 
 
@@ -26,7 +27,7 @@ class Objective(nn.Module):
     def __init__(self, losses: list[Loss], outlier_factor: float = 0.0) -> None:
         super().__init__()
         if outlier_factor < 0:
-            raise ValueError(f"outlier_factor must be >= 0, got {outlier_factor}")
+            raise DataError(f"outlier_factor must be >= 0, got {outlier_factor}")
         self.losses = nn.ModuleList(losses)
         self.outlier_factor = outlier_factor
 

@@ -9,6 +9,7 @@ from __future__ import annotations
 import torch
 from torch import nn
 
+from mute_slam.errors import DataError
 from mute_slam.structures import RenderOutput
 
 
@@ -53,7 +54,7 @@ class Decoder(nn.Module):
     def __init__(self, in_dim: int) -> None:
         super().__init__()
         if in_dim < 1:
-            raise ValueError(f"decoder in_dim must be >= 1, got {in_dim}")
+            raise DataError(f"decoder in_dim must be >= 1, got {in_dim}")
         self.in_dim = in_dim
 
     @property
@@ -78,7 +79,7 @@ class Renderer(nn.Module):
     def __init__(self, truncation: float, far_factor: float) -> None:
         super().__init__()
         if truncation <= 0 or far_factor < 1:
-            raise ValueError(f"renderer needs truncation > 0 and far_factor >= 1, got {truncation}, {far_factor}")
+            raise DataError(f"renderer needs truncation > 0 and far_factor >= 1, got {truncation}, {far_factor}")
         self.truncation, self.far_factor = float(truncation), float(far_factor)
 
     def forward(

@@ -8,6 +8,7 @@ import torch
 from torch import nn
 
 from mute_slam.components.base import Decoder
+from mute_slam.errors import DataError
 
 _ACTIVATIONS = {"none": nn.Identity, "tanh": nn.Tanh, "sigmoid": nn.Sigmoid}
 
@@ -33,11 +34,11 @@ class MLPDecoder(Decoder):
     ) -> None:
         super().__init__(in_dim)
         if out_dim < 1 or hidden_dim < 1 or n_hidden_layers < 0:
-            raise ValueError(
+            raise DataError(
                 f"invalid MLP: out_dim={out_dim}, hidden_dim={hidden_dim}, n_hidden_layers={n_hidden_layers}"
             )
         if activation not in _ACTIVATIONS:
-            raise ValueError(f"unknown decoder activation {activation!r}; choose one of {', '.join(_ACTIVATIONS)}")
+            raise DataError(f"unknown decoder activation {activation!r}; choose one of {', '.join(_ACTIVATIONS)}")
         layers, width = [], in_dim
         for _ in range(n_hidden_layers):
             layers += [nn.Linear(width, hidden_dim), nn.ReLU(inplace=True)]

@@ -7,6 +7,7 @@ from torch import nn
 
 from mute_slam.components.base import Encoder
 from mute_slam.encoding import Backend, HashGridLayout, finest_resolution, hash_grid_encode_tables, table_size
+from mute_slam.errors import DataError
 
 
 class HashGridEncoder(Encoder):
@@ -45,7 +46,7 @@ class HashGridEncoder(Encoder):
     ) -> None:
         super().__init__(bound)
         if resolution_factor <= 0 or table_factor < 1 or init_scale < 0:
-            raise ValueError(
+            raise DataError(
                 f"invalid encoder options: resolution_factor={resolution_factor}, "
                 f"table_factor={table_factor}, init_scale={init_scale}"
             )

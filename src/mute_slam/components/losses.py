@@ -11,6 +11,7 @@ from typing import Literal
 import torch
 
 from mute_slam.components.base import Loss
+from mute_slam.errors import DataError
 from mute_slam.structures import RenderOutput
 
 
@@ -66,7 +67,7 @@ class FreeSpaceLoss(Loss):
     def __init__(self, weight: float = 5.0, region: Literal["both", "front"] = "front") -> None:
         super().__init__()
         if region not in ("both", "front"):
-            raise ValueError(f"free-space region must be 'both' or 'front', got {region!r}")
+            raise DataError(f"free-space region must be 'both' or 'front', got {region!r}")
         self.weight, self.region = weight, region
 
     def forward(self, output: RenderOutput, rgb: torch.Tensor, depth: torch.Tensor) -> torch.Tensor:
@@ -92,7 +93,7 @@ class TSDFLoss(Loss):
     def __init__(self, mid_weight: float = 200.0, tail_weight: float = 10.0, mid_band: float = 0.4) -> None:
         super().__init__()
         if not 0 < mid_band <= 1:
-            raise ValueError(f"mid_band must be in (0, 1], got {mid_band}")
+            raise DataError(f"mid_band must be in (0, 1], got {mid_band}")
         self.mid_weight, self.tail_weight, self.mid_band = mid_weight, tail_weight, mid_band
 
     def forward(self, output: RenderOutput, rgb: torch.Tensor, depth: torch.Tensor) -> torch.Tensor:

@@ -8,6 +8,7 @@ import torch
 from torch import nn
 
 from mute_slam.components.base import Renderer
+from mute_slam.errors import DataError
 from mute_slam.structures import RenderOutput
 
 Field = Callable[[torch.Tensor], tuple[torch.Tensor, torch.Tensor]]
@@ -45,9 +46,9 @@ class TSDFRenderer(Renderer):
         perturb: bool = True,
     ) -> None:
         if n_stratified < 1 or n_surface < 0:
-            raise ValueError(f"need n_stratified >= 1 and n_surface >= 0, got {n_stratified}, {n_surface}")
+            raise DataError(f"need n_stratified >= 1 and n_surface >= 0, got {n_stratified}, {n_surface}")
         if truncation <= 0 or surface_band <= 0 or far_factor <= 1 or near < 0 or beta <= 0:
-            raise ValueError(
+            raise DataError(
                 f"invalid renderer options: truncation={truncation}, surface_band={surface_band}, "
                 f"near={near}, far_factor={far_factor}, beta={beta}"
             )

@@ -11,6 +11,7 @@ from mute_slam.encoding import cpp_kernel
 from mute_slam.encoding.grid_sample_path import encode_grid_sample
 from mute_slam.encoding.layout import HashGridLayout
 from mute_slam.encoding.reference import encode_reference
+from mute_slam.errors import DataError
 
 Backend = Literal["auto", "cpp", "torch", "reference"]
 BACKENDS = ("auto", "cpp", "torch", "reference")
@@ -21,9 +22,9 @@ def resolve_backend(backend: str, device: torch.device) -> str:
     """The concrete backend for ``device``: ``auto`` is the compiled kernel on CPU when it builds."""
     global _warned
     if backend not in BACKENDS:
-        raise ValueError(f"unknown encoder backend {backend!r}; choose one of {', '.join(BACKENDS)}")
+        raise DataError(f"unknown encoder backend {backend!r}; choose one of {', '.join(BACKENDS)}")
     if backend == "cpp" and device.type != "cpu":
-        raise ValueError(f"encoder backend 'cpp' runs on CPU tensors only, got device {device}")
+        raise DataError(f"encoder backend 'cpp' runs on CPU tensors only, got device {device}")
     if backend != "auto":
         return backend
     if device.type != "cpu":

@@ -13,6 +13,7 @@ import numpy as np
 import torch
 import trimesh
 
+from mute_slam.errors import DataError
 from mute_slam.map.scene import Scene
 from mute_slam.mesh.observed import in_some_frustum, keyframe_points, observed_volume
 from mute_slam.state import SLAMState
@@ -70,7 +71,7 @@ def extract_mesh(state: SLAMState, voxel: float = 0.02, observed_radius: float |
 
     scene, keyframes, trajectory = state.scene, state.keyframes, state.trajectory
     if not len(scene.multimap):
-        raise ValueError("the map has no sub-map yet: nothing to mesh")
+        raise DataError("the map has no sub-map yet: nothing to mesh")
     was_training = scene.training
     scene.eval()
     try:

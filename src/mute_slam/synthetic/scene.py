@@ -8,14 +8,14 @@ ceiling and furniture), so its ground-truth mesh is exact up to the tessellation
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Literal
 
 import numpy as np
 import torch
 
-from pathlib import Path
-
 from mute_slam import native
+from mute_slam.errors import DataError
 from mute_slam.synthetic.primitives import Boxes, Cylinders, Hits, Spheres
 from mute_slam.synthetic.texture import Material, pack_materials
 
@@ -79,7 +79,7 @@ class Scene:
         rotation, centre = pose[:3, :3], pose[:3, 3]
         directions = camera.pixel_directions().reshape(-1, 3) @ rotation.T
         if backend not in ("auto", "cpp", "torch"):
-            raise ValueError(f"unknown ray-casting backend {backend!r}; choose auto, cpp or torch")
+            raise DataError(f"unknown ray-casting backend {backend!r}; choose auto, cpp or torch")
         module = native.load_extension(_RAYCAST_SOURCE) if backend != "torch" else None
         if backend == "cpp" and module is None:
             raise RuntimeError(f"compiled ray caster unavailable: {native.failure(_RAYCAST_SOURCE)}")
@@ -328,4 +328,4 @@ def build_scene(name: str, seed: int = 0) -> Scene:
         return build_room(seed)
     if name == "apartment":
         return build_apartment(seed)
-    raise ValueError(f"unknown synthetic scene {name!r}; choose one of {', '.join(SCENES)}")
+    raise DataError(f"unknown synthetic scene {name!r}; choose one of {', '.join(SCENES)}")

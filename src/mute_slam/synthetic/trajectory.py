@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from mute_slam.errors import DataError
 from mute_slam.synthetic.scene import Scene
 
 STEP = 0.02  # metres per frame
@@ -40,7 +41,7 @@ def _resample(curve: np.ndarray, step: float, count: int, closed: bool) -> np.nd
     if closed:
         s = np.mod(s, arc[-1])
     elif s[-1] > arc[-1]:
-        raise ValueError(f"the {count}-frame path needs {s[-1]:.1f} m but the scene's path is {arc[-1]:.1f} m long")
+        raise DataError(f"the {count}-frame path needs {s[-1]:.1f} m but the scene's path is {arc[-1]:.1f} m long")
     return np.stack([np.interp(s, arc, curve[:, d]) for d in range(2)], axis=1)
 
 
@@ -61,7 +62,7 @@ def look_at(position: np.ndarray, yaw: float, pitch: float, roll: float) -> np.n
 def camera_path(scene: Scene, frames: int, seed: int = 0) -> np.ndarray:
     """(frames, 4, 4) float64 camera-to-world poses along the scene's path."""
     if frames < 1:
-        raise ValueError(f"frames must be >= 1, got {frames}")
+        raise DataError(f"frames must be >= 1, got {frames}")
     rng = np.random.default_rng(seed + 7919)
     curve = _catmull_rom(scene.path, scene.closed)
     xy = _resample(curve, STEP, frames + 1, scene.closed)
