@@ -20,7 +20,7 @@ import cv2
 import numpy as np
 import pytest
 
-from mute_slam.atomic import atomic_write_text
+from mute_slam.atomic import atomic_write_text, temporary_folder
 from mute_slam.cli import main
 from mute_slam.data import TUMDataset
 from mute_slam.runs import FAILED_MARKER, reserve_version
@@ -280,13 +280,15 @@ def test_concurrent_fits_never_share_a_version_folder(tmp_path):
 
 
 @pytest.mark.parametrize("umask, mode", [(0o022, 0o644), (0o027, 0o640)])
-def test_written_files_respect_the_umask(tmp_path, umask, mode):
+def test_written_files_and_folders_respect_the_umask(tmp_path, umask, mode):
     old = os.umask(umask)
     try:
         path = atomic_write_text(tmp_path / "out" / "metrics.json", "{}")
+        folder = temporary_folder(tmp_path / "room")  # a synthetic cache folder is renamed from one
     finally:
         os.umask(old)
     assert path.stat().st_mode & 0o777 == mode
+    assert folder.stat().st_mode & 0o777 == mode | 0o111 & ~umask
 
 
 def test_help_lists_mute_slams_own_options_and_runs_start_quietly(tmp_path, capsys):
