@@ -21,6 +21,7 @@ import numpy as np
 import pytest
 
 from mute_slam.atomic import atomic_write_text, temporary_folder
+from mute_slam.checkpoint import frames_done, read_checkpoint
 from mute_slam.cli import main
 from mute_slam.data import TUMDataset
 from mute_slam.runs import FAILED_MARKER, reserve_version
@@ -305,21 +306,50 @@ def test_help_lists_mute_slams_own_options_and_runs_start_quietly(tmp_path, caps
     assert "Frames: 100%" in out and "3/3" in out  # the bar counts frames of the sequence
 
 
-def test_ctrl_c_saves_the_trajectory_so_far_and_exits_130(tmp_path):
-    import signal
+def _start_and_wait_for_a_checkpoint(tmp_path):
+    """A 12-frame fit in a subprocess, once it has written its first checkpoint (after frame 1)."""
     import time
 
     root = tum_copy(tmp_path, frames=12)
-    (tmp_path / "ckpt.yaml").write_text(CHECKPOINT_EVERY_2)
-    runs = tmp_path / "runs"
-    process = subprocess.Popen([sys.executable, "-m", "mute_slam.cli",
-                                *fit_args("tum.yaml", root, runs), "--config", str(tmp_path / "ckpt.yaml")],
-                               cwd=tmp_path, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
-    checkpoint = runs / "tum" / "version_0" / "checkpoints" / "last.ckpt"
+    (tmp_path / "ckpt.yaml").write_text(CHECKPOINT_EVERY_2 + """    - class_path: mute_slam.callbacks.MeshCheckpoint
+      init_args: {every: 0, voxel: 0.1, per_submap: false}
+""")
+    process = subprocess.Popen([sys.executable, "-m", "mute_slam.cli", *fit_args("tum.yaml", root, tmp_path / "runs"),
+                                "--config", str(tmp_path / "ckpt.yaml")],
+                               cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    checkpoint = tmp_path / "runs" / "tum" / "version_0" / "checkpoints" / "last.ckpt"
     deadline = time.time() + 300
     while not checkpoint.exists():
         assert process.poll() is None and time.time() < deadline, "the run ended before it could be stopped"
         time.sleep(0.05)
+    return process, checkpoint
+
+
+def test_ctrl_c_ends_the_run_after_the_frame_in_progress_with_every_output(tmp_path):
+    import signal
+
+    process, checkpoint = _start_and_wait_for_a_checkpoint(tmp_path)
+    process.send_signal(signal.SIGINT)
+    stdout, stderr = process.communicate(timeout=300)
+    folder = checkpoint.parent.parent
+    assert process.returncode == 0, stderr[-2000:]
+    metrics = json.loads((folder / "metrics.json").read_text())
+    assert metrics["status"] == "stopped" and 2 <= metrics["frames"] < 12
+    assert f"stopped by Ctrl-C after {metrics['frames']} frames" in stdout
+    assert stdout.strip().splitlines()[-1] == f"run folder: {folder}"
+    assert len(read_tum(folder / "trajectory" / "estimated.tum")[0]) == metrics["frames"]
+    assert (folder / "mesh" / "final.ply").is_file() and not (folder / FAILED_MARKER).exists()
+    # The final checkpoint holds every processed frame.
+    assert frames_done(read_checkpoint(checkpoint)) == metrics["frames"]
+
+
+def test_a_second_ctrl_c_interrupts_at_once_and_still_saves_the_trajectory(tmp_path):
+    import signal
+    import time
+
+    process, checkpoint = _start_and_wait_for_a_checkpoint(tmp_path)
+    process.send_signal(signal.SIGINT)
+    time.sleep(0.05)
     process.send_signal(signal.SIGINT)
     _, stderr = process.communicate(timeout=300)
     folder = checkpoint.parent.parent
@@ -327,5 +357,4 @@ def test_ctrl_c_saves_the_trajectory_so_far_and_exits_130(tmp_path):
     assert stderr.splitlines()[-1].startswith(f"mute-slam fit: error: interrupted; saved in {folder}: "
                                               "trajectory/estimated.tum")
     metrics = json.loads((folder / "metrics.json").read_text())
-    assert metrics["status"] == "interrupted" and 2 <= metrics["frames"] < 12
-    assert len(read_tum(folder / "trajectory" / "estimated.tum")[0]) == metrics["frames"]
+    assert len(read_tum(folder / "trajectory" / "estimated.tum")[0]) == metrics["frames"] < 12

@@ -4,6 +4,9 @@ folder per fit, and a failed fit that saves what it has and leaves no run folder
 from __future__ import annotations
 
 import logging
+import signal
+import sys
+import threading
 import warnings
 from dataclasses import dataclass
 from pathlib import Path
@@ -74,6 +77,28 @@ class FitSession:
     def __init__(self) -> None:
         self.folder: RunFolder | None = None
         self.cli = None
+        self.stopped_by_user = False
+        self._sigint = None
+
+    def stop_on_ctrl_c(self, datamodule) -> None:
+        """The first Ctrl-C ends the run after the frame in progress, writing everything as at the end of the
+        sequence; a second one interrupts at once."""
+        if threading.current_thread() is not threading.main_thread() or not hasattr(datamodule, "request_stop"):
+            return
+        self._sigint = signal.getsignal(signal.SIGINT)
+
+        def stop(signum, frame):
+            signal.signal(signal.SIGINT, self._sigint)
+            self.stopped_by_user = True
+            datamodule.request_stop()
+            print("\nmute-slam: stopping after this frame (Ctrl-C again to interrupt)", file=sys.stderr, flush=True)
+
+        signal.signal(signal.SIGINT, stop)
+
+    def restore_ctrl_c(self) -> None:
+        if self._sigint is not None:
+            signal.signal(signal.SIGINT, self._sigint)
+            self._sigint = None
 
     def rescue(self, status: str, message: str) -> str:
         """Save the trajectory of the frames done so far (and metrics.json with ``status``), if not yet saved,
@@ -113,9 +138,13 @@ def run_fit(argv: list[str]) -> int:
 
         def before_fit(self) -> None:
             session.cli = self
+            session.stop_on_ctrl_c(self.datamodule)
 
         def after_fit(self) -> None:
+            session.restore_ctrl_c()
             metrics = self.model.run_metrics
+            if session.stopped_by_user:
+                print(f"stopped by Ctrl-C after {metrics.get('frames', 0)} frames; outputs written as at the end")
             if "ate_rmse_m" in metrics:
                 print(f"ATE RMSE: {metrics['ate_rmse_m'] * 100:.2f} cm over {metrics['ate_pairs']} poses")
             print(f"sub-maps: {metrics.get('submaps')}, seconds per frame: {metrics.get('seconds_per_frame') or 0:.2f}")
@@ -135,12 +164,14 @@ def run_fit(argv: list[str]) -> int:
                     save_config_kwargs={"overwrite": True}, parser_kwargs={"parser_mode": "omegaconf"},
                     args=["fit", *argv])
     except (SystemExit, KeyboardInterrupt) as stop:
+        session.restore_ctrl_c()
         if isinstance(stop, SystemExit) and (session.cli is None or stop.code in (0, None)):
             raise  # --help, or a parse error jsonargparse has reported
         # Ctrl-C (Lightning turns it into a graceful stop and exit status 1 once the fit runs)
         saved = session.rescue("interrupted", "interrupted (Ctrl-C)")
         raise RunError("interrupted" + (f"; {saved}" if saved else ""), 130) from None
     except Exception as error:
+        session.restore_ctrl_c()
         reported = user_error(error)
         saved = session.rescue("failed", reported[0] if reported else f"{type(error).__name__}: {error}")
         if reported is None:  # a bug: its traceback, after saving what can be saved

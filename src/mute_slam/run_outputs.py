@@ -59,6 +59,6 @@ def write_run_outputs(run_dir: str | Path, state: SLAMState, loop: SLAMLoop, gt_
     if gt_mesh is not None:
         metrics["gt_mesh"] = str(Path(gt_mesh).resolve())
     atomic_write_json(run_dir / "metrics.json", metrics)
-    if status == "finished":
+    if status in ("finished", "stopped"):
         (run_dir / FAILED_MARKER).unlink(missing_ok=True)  # a resumed run that finishes is no longer failed
     return metrics

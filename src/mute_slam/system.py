@@ -112,7 +112,7 @@ class MuteSLAM(L.LightningModule):
     def on_train_epoch_end(self) -> None:
         # Before any callback's on_train_end: the trajectory is written before meshes and checkpoints,
         # which are larger and fail first on a full disk.
-        self.finish()
+        self.finish("stopped" if getattr(self.trainer.datamodule, "stopped", False) else "finished")
 
     @override
     def on_train_end(self) -> None:

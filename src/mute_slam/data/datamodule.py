@@ -9,19 +9,24 @@ from mute_slam.data.base import FrameDataset
 
 class FrameStream:
     """Frames of a data set in order from ``position``; its state (the next frame) is checkpointed, so
-    a resumed run continues at the right frame."""
+    a resumed run continues at the right frame. After :meth:`stop` it yields no further frame, so the run
+    ends as at the end of the sequence (Ctrl-C in ``mute-slam fit``)."""
 
     def __init__(self, dataset: FrameDataset) -> None:
         self.dataset, self.position = dataset, 0
+        self.stopped = False
 
     def __len__(self) -> int:
         return len(self.dataset)
 
     def __iter__(self):
-        while self.position < len(self.dataset):
+        while self.position < len(self.dataset) and not self.stopped:
             frame = self.dataset[self.position]
             self.position += 1
             yield frame
+
+    def stop(self) -> None:
+        self.stopped = True
 
     def state_dict(self) -> dict:
         return {"position": self.position}
@@ -69,6 +74,14 @@ class FrameDataModule(L.LightningDataModule):
     def transfer_batch_to_device(self, batch, device, dataloader_idx):
         # Lightning's generic mover rejects frozen dataclasses (the Camera); frames move themselves.
         return batch.to(device)
+
+    def request_stop(self) -> None:
+        """End the run after the frame in progress (its outputs are written as at the end of the sequence)."""
+        self.train_dataloader().stop()
+
+    @property
+    def stopped(self) -> bool:
+        return self._stream is not None and self._stream.stopped
 
     def train_dataloader(self) -> FrameStream:
         if self._stream is None:
