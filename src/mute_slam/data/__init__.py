@@ -8,12 +8,14 @@ from mute_slam.data.modules import (
     ApartmentDataModule,
     FolderDataModule,
     ReplicaDataModule,
+    RosbagDataModule,
     ScanNetDataModule,
     SevenScenesDataModule,
     SyntheticDataModule,
     TUMDataModule,
 )
 from mute_slam.data.replica import ReplicaDataset
+from mute_slam.data.rosbag import RosbagDataset
 from mute_slam.data.scannet import ScanNetDataset
 from mute_slam.data.seven_scenes import SevenScenesDataset
 from mute_slam.data.synthetic import SyntheticDataset
@@ -22,7 +24,8 @@ from mute_slam.errors import DataError, DataWarning
 
 __all__ = [
     "ApartmentDataModule", "ApartmentDataset", "DataError", "DataWarning", "FolderDataModule", "FolderDataset",
-    "FrameDataModule", "FrameDataset", "FrameStream", "ReplicaDataModule", "ReplicaDataset", "ScanNetDataModule",
+    "FrameDataModule", "FrameDataset", "FrameStream", "ReplicaDataModule", "ReplicaDataset", "RosbagDataModule",
+    "RosbagDataset", "ScanNetDataModule",
     "ScanNetDataset", "SevenScenesDataModule", "SevenScenesDataset", "SyntheticDataModule", "SyntheticDataset",
     "TUMDataModule", "TUMDataset",
 ]

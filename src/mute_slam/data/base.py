@@ -70,6 +70,14 @@ def resize_color(rgb: np.ndarray, size: tuple[int, int]) -> np.ndarray:
     return cv2.resize(rgb, tuple(size), interpolation=cv2.INTER_LINEAR)
 
 
+def undistort_color(rgb: np.ndarray, camera: Camera, distortion: tuple[float, ...] | None) -> np.ndarray:
+    """Colour undistorted with OpenCV's ``k1 k2 p1 p2 [k3]`` model (none: unchanged). Colour only, as the peers
+    do: registered depth is already resampled."""
+    import cv2
+
+    return rgb if distortion is None else cv2.undistort(rgb, camera.matrix(), np.asarray(distortion))
+
+
 def read_depth(path: Path, scale: float, size: tuple[int, int] | None = None, invalid: tuple[int, ...] = ()) -> np.ndarray:
     """(H, W) float32 metres of a 16-bit depth PNG divided by ``scale`` (raw units per metre); raw values in
     ``invalid`` (besides 0) become 0."""

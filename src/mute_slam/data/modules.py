@@ -14,6 +14,7 @@ from mute_slam.data.base import FrameDataset
 from mute_slam.data.datamodule import FrameDataModule
 from mute_slam.data.folder import FolderDataset
 from mute_slam.data.replica import ReplicaDataset
+from mute_slam.data.rosbag import TUM_CAMERA_INFO_TOPIC, TUM_COLOR_TOPIC, TUM_DEPTH_TOPIC, RosbagDataset
 from mute_slam.data.scannet import SCANNET_DEPTH_SCALE, ScanNetDataset
 from mute_slam.data.seven_scenes import SEVEN_SCENES_DEPTH_SCALE, SevenScenesDataset
 from mute_slam.data.synthetic import SyntheticDataset
@@ -103,6 +104,41 @@ class TUMDataModule(FrameDataModule):
     def make_dataset(self) -> FrameDataset:
         return TUMDataset(self.root, self.sensor, self.intrinsics, self.distortion, self.depth_scale, self.max_dt,
                           self.max_dt_depth, **self.frame_options)
+
+
+class RosbagDataModule(FrameDataModule):
+    """An RGB-D sequence in a ROS 1 ``.bag`` or a ROS 2 bag (sqlite3 or mcap); ``mute-slam bag-info`` lists
+    its topics.
+
+    Args:
+        root: the ``.bag`` file or ROS 2 bag folder.
+        color_topic: colour images (Image or CompressedImage).
+        depth_topic: depth images registered to colour (16UC1 raw units, 32FC1 metres).
+        camera_info_topic: CameraInfo of the colour camera.
+        intrinsics: ``[fx, fy, cx, cy]`` overriding the camera info.
+        distortion: ``[k1, k2, p1, p2, k3]`` overriding the camera info's (``[]`` for none).
+        depth_scale: raw units per metre of 16-bit depth.
+        pose_topic: ground-truth pose topic (PoseStamped, Odometry, ...); null = /tf if the bag has it.
+        tf_parent: the /tf frame ground truth is in.
+        tf_child: the /tf frame of the colour camera (optical frame, OpenCV axes).
+        max_dt: colour-to-pose tolerance in seconds.
+        max_dt_depth: colour-to-depth tolerance in seconds (one to one, as TUM's associate.py).
+    """
+
+    def __init__(self, root: str = "data/rgbd_dataset_freiburg1_xyz.bag", color_topic: str = TUM_COLOR_TOPIC,
+                 depth_topic: str = TUM_DEPTH_TOPIC, camera_info_topic: str = TUM_CAMERA_INFO_TOPIC,
+                 intrinsics: list[float] | None = None, distortion: list[float] | None = None,
+                 depth_scale: float = 1000.0, pose_topic: str | None = None, tf_parent: str = "/world",
+                 tf_child: str = "/kinect", max_dt: float = 0.08, max_dt_depth: float = 0.02,
+                 **frame_options) -> None:
+        super().__init__(**frame_options)
+        self.bag_options = dict(root=root, color_topic=color_topic, depth_topic=depth_topic,
+                                camera_info_topic=camera_info_topic, intrinsics=intrinsics, distortion=distortion,
+                                depth_scale=depth_scale, pose_topic=pose_topic, tf_parent=tf_parent,
+                                tf_child=tf_child, max_dt=max_dt, max_dt_depth=max_dt_depth)
+
+    def make_dataset(self) -> FrameDataset:
+        return RosbagDataset(**self.bag_options, **self.frame_options)
 
 
 class ApartmentDataModule(FrameDataModule):

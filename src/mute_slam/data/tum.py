@@ -14,6 +14,7 @@ from mute_slam.data.base import (
     image_size,
     require_dir,
     require_file,
+    undistort_color,
 )
 from mute_slam.structures import Camera
 from mute_slam.trajectory_io import read_tum
@@ -154,9 +155,4 @@ class TUMDataset(FrameDataset):
         return camera, dist
 
     def prepare_color(self, rgb: np.ndarray) -> np.ndarray:
-        import cv2
-
-        if self.distortion is None:
-            return rgb
-        # Colour only, as the peers do: TUM depth is registered, not raw.
-        return cv2.undistort(rgb, self.camera.matrix(), np.asarray(self.distortion))
+        return undistort_color(rgb, self.camera, self.distortion)
