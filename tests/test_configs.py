@@ -11,7 +11,8 @@ import pytest
 from conftest import REPO
 from mute_slam.data import SyntheticDataset
 from mute_slam.synthetic.sequence import SequenceSpec, write_sequence
-from tests.data.layouts import write_apartment, write_folder, write_scannet, write_seven_scenes, write_tum_sequence
+from tests.data.layouts import (write_apartment, write_folder, write_rosbag, write_scannet, write_seven_scenes,
+                                write_tum_sequence)
 
 TINY = ["--model.mapping.first_iters", "2", "--model.tracking.iters", "1", "--model.mapping.iters", "1"]
 SYNTHETIC_TINY = ["--data.frames", "3", "--data.width", "48", "--data.height", "36"]  # + --data.root (cache)
@@ -39,6 +40,8 @@ LAYOUTS = {
                                    *_intrinsics(f)],
     "7scenes.yaml": lambda tmp: ["--data.root", str(write_seven_scenes(tmp / "seq-01", _frames(tmp)))],
     "folder.yaml": lambda tmp: ["--data.root", str(write_folder(tmp / "mine", _frames(tmp)))],
+    "rosbag.yaml": lambda tmp: ["--data.root", str(write_rosbag(tmp / "seq.bag", _frames(tmp), depth="32FC1")),
+                                "--data.pose_topic", "/groundtruth", "--data.resize", "null", "--data.crop_edge", "2"],
 }
 
 

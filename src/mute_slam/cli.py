@@ -1,4 +1,4 @@
-"""The ``mute-slam`` command: ``fit`` (LightningCLI), ``synth``, ``mesh`` and ``eval``.
+"""The ``mute-slam`` command: ``fit`` (LightningCLI), ``synth``, ``mesh``, ``eval`` and ``bag-info``.
 
 An error the user can act on (bad input, a read-only or full disk) ends with one line naming the file or
 option and exit status 2 or 1; ``MUTE_SLAM_DEBUG=1`` shows its traceback as well.
@@ -19,6 +19,7 @@ _COMMANDS = {
     "synth": "write a synthetic RGB-D sequence with ground truth in the Replica layout",
     "mesh": "extract the mesh of a checkpoint (mute-slam mesh --ckpt PATH --voxel 0.02 --out FILE.ply)",
     "eval": "evaluate a run folder: ATE and, with a ground-truth mesh, reconstruction metrics (eval.json)",
+    "bag-info": "list a ROS bag's topics, types and counts (the --data.*_topic options of configs/rosbag.yaml)",
 }
 
 
@@ -62,6 +63,10 @@ def _run(command: str, argv: list[str]) -> int:
         from mute_slam.eval_command import main as evaluate
 
         return evaluate(argv)
+    if command == "bag-info":
+        from mute_slam.bag_info_command import main as bag_info
+
+        return bag_info(argv)
     from mute_slam.fit_command import run_fit
 
     return run_fit(argv)

@@ -109,7 +109,7 @@ def write_folder(root: Path, frames, depth_scale: float = 1000.0, poses: bool = 
 def write_rosbag(path: Path, frames, storage: str = "ros1", depth: str = "16UC1", color: str = "rgb8",
                  ground_truth: str | None = "pose", camera_info: bool = True, t0: float = 1305031102.0) -> Path:
     """A bag with the TUM bags' topics: ``storage`` ros1 (``.bag``), sqlite3 or mcap (ROS 2 folders); colour
-    ``rgb8`` / ``bgr8`` Images or ``png`` CompressedImages; depth ``16UC1`` (mm) or ``32FC1`` (m); ground truth
+    ``rgb8`` / ``bgr8`` Images or ``png`` CompressedImages (another name labels RGB bytes with it); depth ``16UC1`` (mm) or ``32FC1`` (m); ground truth
     as a ``pose`` topic (``/groundtruth``), as ``tf`` (``/world`` -> ``/kinect`` moving, ``/kinect`` ->
     ``/optical`` static, composing to the frame's pose) or none. Depth stamps trail colour by 11 ms."""
     import torch
@@ -119,6 +119,10 @@ def write_rosbag(path: Path, frames, storage: str = "ros1", depth: str = "16UC1"
 
     ros1 = storage == "ros1"
     store = get_typestore(Stores.ROS1_NOETIC if ros1 else Stores.ROS2_HUMBLE)
+    if ros1:  # ROS 1 bags carry tf2_msgs/TFMessage too; the noetic store lacks it
+        from rosbags.typesys import get_types_from_msg
+
+        store.register(get_types_from_msg("geometry_msgs/TransformStamped[] transforms", "tf2_msgs/msg/TFMessage"))
     types = store.types
     serialize = store.serialize_ros1 if ros1 else store.serialize_cdr
 
@@ -167,7 +171,7 @@ def write_rosbag(path: Path, frames, storage: str = "ros1", depth: str = "16UC1"
             msg = types["sensor_msgs/msg/CompressedImage"](header=header(t, "optical"), format="png",
                                                            data=png.reshape(-1))
             messages.append(("/camera/rgb/image_color", "sensor_msgs/msg/CompressedImage", t, msg))
-        else:
+        else:  # rgb8, bgr8, or any other label on RGB bytes (an encoding a reader must reject)
             array = rgb[..., ::-1] if color == "bgr8" else rgb
             messages.append(("/camera/rgb/image_color", "sensor_msgs/msg/Image", t, image(t, array, color)))
         metres = as_raw_depth(f, 1000.0).astype(np.float32) / 1000.0
