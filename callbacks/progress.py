@@ -8,7 +8,8 @@ from typing_extensions import override
 
 class FrameProgressBar(TQDMProgressBar):
     """Lightning's TQDM bar reading ``Frames: 12/37 [..., 0.8frame/s, submaps=2]``: the frame count of the
-    sequence (a resumed run starts at its checkpoint's frame), no epoch and no logger version. It closes
+    sequence (a resumed run starts at its checkpoint's frame; a realtime replay adds ``dropped=N``), no epoch
+    and no logger version. It closes
     before an error is printed, so the message gets a line of its own."""
 
     @property
@@ -47,7 +48,10 @@ class FrameProgressBar(TQDMProgressBar):
 
     @override
     def get_metrics(self, trainer, pl_module) -> dict:
-        return {"submaps": len(pl_module.scene.multimap)}
+        shown = {"submaps": len(pl_module.scene.multimap)}
+        if getattr(trainer.datamodule, "realtime", False):
+            shown["dropped"] = trainer.datamodule.dropped
+        return shown
 
     @override
     def on_exception(self, trainer, pl_module, exception: BaseException) -> None:

@@ -78,9 +78,10 @@ def ate_so_far(trajectory: Trajectory) -> float | None:
 
 class TensorBoardMonitor(SLAMCallback):
     """Per frame: tracking loss (first, last, min over its iterations), iterations and seconds, the same for
-    mapping and BA when they run, sub-map, keyframe and parameter counts, seconds per frame and, with ground
-    truth, the frame's translation error and the ATE so far. Every ``image_every`` frames: input RGB and depth
-    beside rendered RGB and depth and the depth error (``images/frame``), and the trajectory from above
+    mapping and BA when they run, sub-map, keyframe and parameter counts, seconds per frame (in a realtime
+    replay the frames dropped so far) and, with ground truth, the frame's translation error and the ATE so
+    far. Every ``image_every`` frames: the labelled panel of input, rendered and error images with colour
+    bars (``images/frame``), and the trajectory from above
     (``images/trajectory``). At the end: the final mesh that :class:`MeshCheckpoint` extracted
     (TensorBoard mesh plugin, ``mesh/final``).
 
@@ -145,6 +146,8 @@ class TensorBoardMonitor(SLAMCallback):
         values = {"map/submaps": float(len(state.scene.multimap)), "map/keyframes": float(len(state.keyframes)),
                   "map/parameters": float(state.scene.parameter_count()),
                   "time/seconds_per_frame": pl_module.slam_loop.frame_seconds[-1]}
+        if getattr(trainer.datamodule, "realtime", False):
+            values["time/dropped_frames"] = float(trainer.datamodule.dropped)
         if batch.pose is not None:
             estimate = state.trajectory.pose(index)
             values["error/translation_m"] = float((estimate[:3, 3] - batch.pose[:3, 3].to(estimate)).norm())

@@ -29,10 +29,11 @@ def run_folder(trainer) -> Path | None:
 
 
 def write_run_outputs(run_dir: str | Path, state: SLAMState, loop: SLAMLoop, gt_mesh: Path | None = None,
-                      status: str = "finished") -> dict:
+                      status: str = "finished", extra: dict | None = None) -> dict:
     """Write ``trajectory/estimated.tum`` first (small and the most valuable), and with ground truth
     ``trajectory/groundtruth.tum``, ``trajectory/trajectory.png`` and ``eval.json`` (ATE and its protocol);
-    then ``metrics.json`` (``status``, counts, time per frame, the same ATE). Returns the metrics."""
+    then ``metrics.json`` (``status``, counts, time per frame, the same ATE, and ``extra``, e.g. a realtime
+    replay's dropped frames). Returns the metrics."""
     run_dir = Path(run_dir)
     trajectory = run_dir / "trajectory"
     indices, stamps, estimated, ground_truth = state.trajectory.arrays()
@@ -58,6 +59,7 @@ def write_run_outputs(run_dir: str | Path, state: SLAMState, loop: SLAMLoop, gt_
                       f"{len(known)} frames): no eval.json", DataWarning, stacklevel=2)
     if gt_mesh is not None:
         metrics["gt_mesh"] = str(Path(gt_mesh).resolve())
+    metrics.update(extra or {})
     atomic_write_json(run_dir / "metrics.json", metrics)
     if status in ("finished", "stopped"):
         (run_dir / FAILED_MARKER).unlink(missing_ok=True)  # a resumed run that finishes is no longer failed

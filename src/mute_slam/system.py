@@ -127,8 +127,11 @@ class MuteSLAM(L.LightningModule):
         folder = run_folder(self.trainer)
         if folder is not None and self.slam_loop.frames_done:
             data = self.trainer.datamodule
-            gt_mesh = data.dataset.gt_mesh_path if isinstance(data, FrameDataModule) else None
-            self.run_metrics = write_run_outputs(folder, self.state, self.slam_loop, gt_mesh, status)
+            gt_mesh, replay = None, {}
+            if isinstance(data, FrameDataModule):
+                gt_mesh = data.dataset.gt_mesh_path
+                replay = {"realtime": True, "dropped_frames": data.dropped} if data.realtime else {}
+            self.run_metrics = write_run_outputs(folder, self.state, self.slam_loop, gt_mesh, status, replay)
         return self.run_metrics
 
     # ------------------------------------------------------------------------------------ checkpoints

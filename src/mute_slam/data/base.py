@@ -254,6 +254,10 @@ class FrameDataset(Dataset):
             source=source,
         )
 
+    def seconds(self, index: int, fps: float) -> float:
+        """Recorded time of frame ``index``: the data set's time stamp, else ``index / fps``."""
+        return float(self.timestamps[index * self.stride]) if self.timestamps is not None else index / fps
+
     def source(self, raw_index: int) -> str:
         """The file a frame's messages name: its depth image."""
         return str(self.depth_paths[raw_index]) if raw_index < len(getattr(self, "depth_paths", ())) else ""

@@ -5,22 +5,31 @@ from __future__ import annotations
 import lightning as L
 
 from mute_slam.data.base import FrameDataset
+from mute_slam.data.replay import RealtimeReplay
+from mute_slam.errors import DataError
 
 
 class FrameStream:
-    """Frames of a data set in order from ``position``; its state (the next frame) is checkpointed, so
-    a resumed run continues at the right frame. After :meth:`stop` it yields no further frame, so the run
-    ends as at the end of the sequence (Ctrl-C in ``mute-slam fit``)."""
+    """Frames of a data set in order from ``position``; its state (the next frame, frames dropped) is
+    checkpointed, so a resumed run continues at the right frame. With a :class:`RealtimeReplay` it serves the
+    frames a live sensor would have (dropping those SLAM was too slow for). After :meth:`stop` it yields no
+    further frame, so the run ends as at the end of the sequence (Ctrl-C in ``mute-slam fit``)."""
 
-    def __init__(self, dataset: FrameDataset) -> None:
-        self.dataset, self.position = dataset, 0
+    def __init__(self, dataset: FrameDataset, replay: RealtimeReplay | None = None) -> None:
+        self.dataset, self.position, self.replay = dataset, 0, replay
         self.stopped = False
 
     def __len__(self) -> int:
         return len(self.dataset)
 
+    @property
+    def dropped(self) -> int:
+        return 0 if self.replay is None else self.replay.dropped
+
     def __iter__(self):
         while self.position < len(self.dataset) and not self.stopped:
+            if self.replay is not None:
+                self.position = self.replay.next_index(self.position)
             frame = self.dataset[self.position]
             self.position += 1
             yield frame
@@ -29,10 +38,12 @@ class FrameStream:
         self.stopped = True
 
     def state_dict(self) -> dict:
-        return {"position": self.position}
+        return {"position": self.position, "dropped": self.dropped}
 
     def load_state_dict(self, state: dict) -> None:
         self.position = int(state["position"])
+        if self.replay is not None:
+            self.replay.dropped = int(state.get("dropped", 0))
 
 
 class FrameDataModule(L.LightningDataModule):
@@ -44,12 +55,18 @@ class FrameDataModule(L.LightningDataModule):
         stride: keep every ``stride``-th frame.
         resize: ``[width, height]`` to resize every frame to (colour bilinear, depth nearest); None = keep.
         crop_edge: pixels cut from every border after resizing (peers: ScanNet 10, TUM 8).
+        realtime: replay at the recorded rate as a live sensor would deliver it: frames SLAM is too slow for
+            are dropped (counted in the progress bar and ``metrics.json``).
+        fps: the replay rate of a data set without time stamps (Replica, the synthetic scenes).
     """
 
     def __init__(self, max_frames: int | None = None, stride: int = 1, resize: tuple[int, int] | None = None,
-                 crop_edge: int = 0) -> None:
+                 crop_edge: int = 0, realtime: bool = False, fps: float = 30.0) -> None:
         super().__init__()
+        if fps <= 0:
+            raise DataError(f"data.fps must be > 0, got {fps}")
         self.max_frames, self.stride, self.resize, self.crop_edge = max_frames, stride, resize, crop_edge
+        self.realtime, self.fps = realtime, fps
         self._dataset: FrameDataset | None = None
         self._stream: FrameStream | None = None
 
@@ -83,7 +100,14 @@ class FrameDataModule(L.LightningDataModule):
     def stopped(self) -> bool:
         return self._stream is not None and self._stream.stopped
 
+    @property
+    def dropped(self) -> int:
+        """Frames a realtime replay dropped so far (0 otherwise)."""
+        return 0 if self._stream is None else self._stream.dropped
+
     def train_dataloader(self) -> FrameStream:
         if self._stream is None:
-            self._stream = FrameStream(self.dataset)
+            data = self.dataset
+            replay = RealtimeReplay(lambda i: data.seconds(i, self.fps), len(data)) if self.realtime else None
+            self._stream = FrameStream(data, replay)
         return self._stream
