@@ -96,6 +96,14 @@ class MuteSLAM(L.LightningModule):
         return self.map_optimiser.optimizer
 
     @override
+    def on_fit_start(self) -> None:
+        # Build (or load) the compiled hash-grid kernel before the first frame's clock starts: a first build
+        # takes about 30 s, which would otherwise count as frame 0 (and drop a realtime replay's frames).
+        from mute_slam.encoding import cpp_kernel
+
+        cpp_kernel.load()
+
+    @override
     def on_train_start(self) -> None:
         # Lightning's manual optimisation counts optimiser steps (global_step) in its own wrapper. Its wrapper
         # belongs to the training step, so a mapping worker thread steps Adam directly (global_step then
