@@ -19,6 +19,7 @@ PAIRS = [
     (data.ApartmentDataModule, data.ApartmentDataset),
     (data.SevenScenesDataModule, data.SevenScenesDataset),
     (data.FolderDataModule, data.FolderDataset),
+    (data.RosbagDataModule, data.RosbagDataset),
 ]
 
 
@@ -29,8 +30,9 @@ def _parameters(cls) -> dict[str, inspect.Parameter]:
 
 def test_frame_options_are_declared_once_with_the_datasets_defaults():
     base, dataset = _parameters(FrameDataModule), _parameters(FrameDataset)
-    assert set(base) == set(dataset) == {"max_frames", "stride", "resize", "crop_edge"}
-    assert all(base[name].default == dataset[name].default for name in base)
+    assert set(dataset) == {"max_frames", "stride", "resize", "crop_edge"}
+    assert set(base) == set(dataset) | {"realtime", "fps"}  # the stream's options: how frames are served
+    assert all(base[name].default == dataset[name].default for name in dataset)
 
 
 @pytest.mark.parametrize(("module", "dataset"), PAIRS, ids=[m.__name__ for m, _ in PAIRS])
