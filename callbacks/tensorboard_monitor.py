@@ -12,8 +12,8 @@ import numpy as np
 import torch
 from typing_extensions import override
 
+from mute_slam.callbacks.rendered_view import render_view
 from mute_slam.callbacks.slam_callback import SLAMCallback
-from mute_slam.geometry import pixel_rays
 from mute_slam.hooks import PhaseResult, TrackingResult
 from mute_slam.metrics import TooFewPairs
 from mute_slam.metrics.trajectory_report import trajectory_ate
@@ -171,28 +171,11 @@ class TensorBoardMonitor(SLAMCallback):
             writer.flush()
 
     # pieces
-    @torch.no_grad()
     def panel(self, state, frame) -> np.ndarray:
         """uint8 image of six labelled tiles: input RGB | rendered RGB | |RGB error| over input depth |
         rendered depth | |depth error|, each colour-mapped one with its colour bar and range."""
-        import cv2
-
-        camera = frame.camera
-        height = max(1, round(self.render_width * camera.height / camera.width))
-        small = camera.scaled(self.render_width, height)
-        rgb = cv2.resize(frame.rgb.cpu().numpy(), (small.width, small.height), interpolation=cv2.INTER_AREA)
-        depth = cv2.resize(frame.depth.cpu().numpy(), (small.width, small.height), interpolation=cv2.INTER_NEAREST)
-        v, u = np.nonzero(depth > 0)
-        rendered_rgb = np.zeros_like(rgb)
-        rendered_depth = np.zeros_like(depth)
-        scene = state.scene
-        if len(u) and len(scene.multimap):
-            uv = torch.from_numpy(np.stack([u, v], 1))
-            origins, directions = pixel_rays(uv, small, state.trajectory.pose(frame.index).cpu())
-            with scene.deterministic_rendering():
-                output = scene.render(origins, directions, torch.from_numpy(depth[v, u]))
-            rendered_rgb[v, u] = output.rgb.clamp(0, 1).numpy()
-            rendered_depth[v, u] = output.depth.numpy()
+        view = render_view(state, frame, self.render_width)
+        rgb, depth, rendered_rgb, rendered_depth = view.rgb, view.depth, view.rendered_rgb, view.rendered_depth
         high = float(depth.max()) if depth.max() > 0 else 1.0
         valid = depth > 0
         depth_error = np.where(valid, np.abs(rendered_depth - depth), 0.0)
