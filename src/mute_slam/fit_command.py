@@ -4,6 +4,7 @@ folder per fit, and a failed fit that saves what it has and leaves no run folder
 from __future__ import annotations
 
 import logging
+import os
 import signal
 import sys
 import threading
@@ -16,10 +17,11 @@ from mute_slam.runs import close_failed_run, latest_checkpoint, reserve_version
 
 
 def quiet_lightning() -> None:
-    """Lightning's start-up chatter (accelerator lines, a cloud-logging tip, a deprecation inside Lightning)
-    says nothing about a SLAM run; its warnings still show."""
+    """Lightning's start-up chatter (accelerator lines, a cloud-logging tip, deprecations inside Lightning and
+    its jsonargparse calls) says nothing about a SLAM run; its other warnings still show."""
     for name in ("lightning.pytorch", "lightning.fabric"):
         logging.getLogger(name).setLevel(logging.WARNING)
+    os.environ.setdefault("JSONARGPARSE_DEPRECATION_WARNINGS", "off")  # about Lightning's own calls
     warnings.filterwarnings("ignore", message="LightningCLI's args parameter is intended")
     warnings.filterwarnings("ignore", message=r".*isinstance\(treespec, LeafSpec\)")
 
