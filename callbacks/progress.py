@@ -9,8 +9,7 @@ from typing_extensions import override
 class FrameProgressBar(TQDMProgressBar):
     """Lightning's TQDM bar reading ``Frames: 12/37 [..., 0.8frame/s, submaps=2]``: the frame count of the
     sequence (a resumed run starts at its checkpoint's frame; a realtime replay adds ``dropped=N``), no epoch
-    and no logger version. It closes
-    before an error is printed, so the message gets a line of its own."""
+    and no logger version. It closes before an error is printed, so the message gets a line of its own."""
 
     @property
     @override

@@ -22,6 +22,11 @@ class RenderedView:
     rendered_depth: np.ndarray
 
 
+def as_uint8(rgb: np.ndarray) -> np.ndarray:
+    """uint8 of a float colour image in [0, 1]."""
+    return np.round(np.clip(rgb, 0, 1) * 255).astype(np.uint8)
+
+
 @torch.no_grad()
 def render_view(state, frame, width: int) -> RenderedView:
     """The frame resized to ``width`` and the map rendered from its estimated pose at the pixels with depth

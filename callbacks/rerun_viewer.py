@@ -7,7 +7,7 @@ from pathlib import Path
 import numpy as np
 from typing_extensions import override
 
-from mute_slam.callbacks.rendered_view import render_view
+from mute_slam.callbacks.rendered_view import as_uint8, render_view
 from mute_slam.callbacks.slam_callback import SLAMCallback
 from mute_slam.errors import DataError
 from mute_slam.mesh import extract_mesh
@@ -41,7 +41,6 @@ class RerunViewer(SLAMCallback):
         self.save, self.spawn, self.connect = save, spawn, connect
         self.image_width, self.mesh_every, self.mesh_voxel = image_width, mesh_every, mesh_voxel
         self.recording = None
-        self.saved_to: Path | None = None
 
     # ------------------------------------------------------------------------------------ the stream
     @override
@@ -55,9 +54,9 @@ class RerunViewer(SLAMCallback):
         sinks = []
         if self.save is not None:
             path = Path(self.save)
-            self.saved_to = path if path.is_absolute() or folder is None else folder / path
-            self.saved_to.parent.mkdir(parents=True, exist_ok=True)
-            sinks.append(rr.FileSink(str(self.saved_to)))
+            path = path if path.is_absolute() or folder is None else folder / path
+            path.parent.mkdir(parents=True, exist_ok=True)
+            sinks.append(rr.FileSink(str(path)))
         if self.spawn:
             self.recording.spawn(port=VIEWER_PORT, connect=False)
             sinks.append(rr.GrpcSink(f"rerun+http://127.0.0.1:{VIEWER_PORT}/proxy"))
@@ -94,9 +93,9 @@ class RerunViewer(SLAMCallback):
         rec.log("world/camera", rr.Transform3D(translation=pose[:3, 3], mat3x3=pose[:3, :3]))
         rec.log("world/camera/image", rr.Pinhole(image_from_camera=view.camera.matrix(),
                                                  resolution=[view.camera.width, view.camera.height]))
-        rec.log("world/camera/image/rgb", rr.Image(_uint8(view.rgb)))
+        rec.log("world/camera/image/rgb", rr.Image(as_uint8(view.rgb)))
         rec.log("world/camera/image/depth", rr.DepthImage(view.depth, meter=1.0))
-        rec.log("rendered/rgb", rr.Image(_uint8(view.rendered_rgb)))
+        rec.log("rendered/rgb", rr.Image(as_uint8(view.rendered_rgb)))
         rec.log("rendered/depth", rr.DepthImage(view.rendered_depth, meter=1.0))
         _, _, estimated, ground_truth = state.trajectory.arrays()
         rec.log("world/trajectory/estimated", rr.LineStrips3D([estimated[:, :3, 3].numpy()], colors=[[255, 140, 0]]))
@@ -126,6 +125,3 @@ class RerunViewer(SLAMCallback):
             self.recording.log("world/mesh", rr.Mesh3D(vertex_positions=mesh.vertices, triangle_indices=mesh.faces,
                                                        vertex_colors=colours))
 
-
-def _uint8(rgb: np.ndarray) -> np.ndarray:
-    return np.round(np.clip(rgb, 0, 1) * 255).astype(np.uint8)

@@ -12,7 +12,7 @@ import numpy as np
 import torch
 from typing_extensions import override
 
-from mute_slam.callbacks.rendered_view import render_view
+from mute_slam.callbacks.rendered_view import as_uint8, render_view
 from mute_slam.callbacks.slam_callback import SLAMCallback
 from mute_slam.hooks import PhaseResult, TrackingResult
 from mute_slam.metrics import TooFewPairs
@@ -181,8 +181,7 @@ class TensorBoardMonitor(SLAMCallback):
         depth_error = np.where(valid, np.abs(rendered_depth - depth), 0.0)
         rgb_error = np.where(valid[..., None], np.abs(rendered_rgb - rgb), 0.0).mean(-1)
         metres = ("0 m", f"{high:.1f} m")
-        top = [tile(np.round(rgb * 255).astype(np.uint8), "input RGB"),
-               tile(np.round(rendered_rgb * 255).astype(np.uint8), "rendered RGB"),
+        top = [tile(as_uint8(rgb), "input RGB"), tile(as_uint8(rendered_rgb), "rendered RGB"),
                tile(colorize(rgb_error, RGB_ERROR_HIGH), "|RGB error|", ("0", f"{RGB_ERROR_HIGH:g}"))]
         bottom = [tile(colorize(depth, high), "input depth", metres),
                   tile(colorize(rendered_depth, high), "rendered depth", metres),

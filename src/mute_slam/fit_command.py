@@ -31,6 +31,11 @@ def _logger_args(config):
     return init if init is not None and init.get("save_dir") else None
 
 
+def _runs_dir(init) -> Path:
+    """``<save_dir>/<name>``: the logger's folder of versions."""
+    return Path(init.save_dir) / (init.get("name") or "lightning_logs")
+
+
 def resolve_resume(config) -> None:
     """``--ckpt_path last`` (or a checkpoint inside a run folder) continues that run in its own folder: the
     checkpoint path is made explicit and checked, the TensorBoard logger is pointed at the run's version and
@@ -40,7 +45,7 @@ def resolve_resume(config) -> None:
     ckpt, init = config.get("ckpt_path"), _logger_args(config)
     if not ckpt:
         return
-    runs = None if init is None else Path(init.save_dir) / (init.get("name") or "lightning_logs")
+    runs = None if init is None else _runs_dir(init)
     if ckpt == "last":
         if runs is None:
             raise DataError("--ckpt_path last needs a logger with a save_dir (trainer.logger)")
@@ -65,7 +70,7 @@ def reserve_run_folder(config) -> RunFolder | None:
     init = _logger_args(config)
     if init is None:
         return None
-    runs = Path(init.save_dir) / (init.get("name") or "lightning_logs")
+    runs = _runs_dir(init)
     if init.get("version") is not None:
         version = init.version if isinstance(init.version, str) else f"version_{init.version}"
         return RunFolder(runs / version, created=not (runs / version).exists())

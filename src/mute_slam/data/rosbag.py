@@ -138,19 +138,20 @@ class RosbagDataset(FrameDataset):
 
     def _ground_truth(self, pose_topic, parent: str, child: str, max_dt: float) -> np.ndarray | None:
         topics = self.reader.topics
-        if pose_topic is not None:
-            rows = self._index(pose_topic, "pose_topic")
-            poses = [stamped_pose(self._message(pose_topic, "pose_topic", row), pose_topic) for row in rows]
-            index, gap = nearest(rows[:, 0], self.timestamps)
+        if pose_topic is not None:  # one pass: stamps and poses
+            stamps, poses = [], []
+            for connection, _, raw in self.reader.messages(self._connections(pose_topic, "pose_topic")):
+                stamps.append(header_stamp(raw, self.ros2))
+                poses.append(stamped_pose(self.reader.deserialize(raw, connection.msgtype), pose_topic))
+            index, gap = nearest(np.asarray(stamps), self.timestamps)
             return np.stack([poses[i] if g < max_dt else np.full((4, 4), np.nan) for i, g in zip(index, gap)])
         if "/tf" not in topics:
             return None
         tree = TransformTree()
         for topic, static in (("/tf", False), ("/tf_static", True)):
             if topic in topics:
-                for connection, t, raw in self.reader.messages([c for c in self.reader.connections
-                                                               if c.topic == topic]):
-                    tree.add(self.reader.deserialize(raw, connection.msgtype), None if static else t)
+                for connection, _, raw in self.reader.messages(self._connections(topic, "tf_child")):
+                    tree.add(self.reader.deserialize(raw, connection.msgtype), static)
         poses = [tree.pose(parent, child, stamp, max_dt) for stamp in self.timestamps]
         if all(p is None for p in poses):
             raise DataError(f"{self.root}: /tf has no chain from {parent} to {child} (--data.tf_parent, "

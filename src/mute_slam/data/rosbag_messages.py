@@ -113,11 +113,12 @@ class TransformTree:
     def name(frame: str) -> str:
         return frame.lstrip("/")  # ROS 1 frames may start with "/", ROS 2 frames may not
 
-    def add(self, msg, stamp: float | None) -> None:
-        """Every transform of a ``tf2_msgs/TFMessage``; ``stamp`` None = static."""
+    def add(self, msg, static: bool) -> None:
+        """Every transform of a ``tf2_msgs/TFMessage`` (``/tf_static``: valid at all times)."""
         for transform in msg.transforms:
             parent, child = self.name(transform.header.frame_id), self.name(transform.child_frame_id)
-            when = float("-inf") if stamp is None else transform.header.stamp.sec + transform.header.stamp.nanosec * 1e-9
+            stamp = transform.header.stamp
+            when = float("-inf") if static else stamp.sec + stamp.nanosec * 1e-9
             _, stamps, poses = self.links.setdefault(child, (parent, [], []))
             stamps.append(when)
             poses.append(stamped_pose(transform, "/tf"))
