@@ -1,4 +1,4 @@
-"""The ``mute-slam`` command: ``fit`` (LightningCLI), ``synth``, ``mesh``, ``eval`` and ``bag-info``.
+"""The ``mute-slam`` command: ``fit`` (LightningCLI), ``synth``, ``mesh``, ``eval``, ``benchmark`` and ``bag-info``.
 
 An error the user can act on (bad input, a read-only or full disk) ends with one line naming the file or
 option and exit status 2 or 1; ``MUTE_SLAM_DEBUG=1`` shows its traceback as well.
@@ -19,6 +19,7 @@ _COMMANDS = {
     "synth": "write a synthetic RGB-D sequence with ground truth in the Replica layout",
     "mesh": "extract the mesh of a checkpoint (mute-slam mesh --ckpt PATH --voxel 0.02 --out FILE.ply)",
     "eval": "evaluate a run folder: ATE and, with a ground-truth mesh, reconstruction metrics (eval.json)",
+    "benchmark": "run a suite of fits (suites/*.yaml) locally or on Ray and write the tables of results",
     "bag-info": "list a ROS bag's topics, types and counts (the --data.*_topic options of configs/rosbag.yaml)",
 }
 
@@ -63,6 +64,10 @@ def _run(command: str, argv: list[str]) -> int:
         from mute_slam.eval_command import main as evaluate
 
         return evaluate(argv)
+    if command == "benchmark":
+        from mute_slam.benchmark.command import main as benchmark
+
+        return benchmark(argv)
     if command == "bag-info":
         from mute_slam.bag_info_command import main as bag_info
 
@@ -83,6 +88,9 @@ def main(argv: list[str] | None = None) -> int:
         signal.signal(signal.SIGXFSZ, signal.SIG_IGN)
     try:
         return _run(argv[0], argv[1:])
+    except BrokenPipeError:  # the output went to a pager or `head` that has quit: nothing to say
+        sys.stderr.close()
+        return 0
     except Exception as error:
         reported = user_error(error)
         if reported is None or os.environ.get("MUTE_SLAM_DEBUG"):

@@ -6,6 +6,8 @@ The one writer of a run's outputs: ATE is computed here once (by
 
 from __future__ import annotations
 
+import resource
+import sys
 import warnings
 from pathlib import Path
 
@@ -28,11 +30,17 @@ def run_folder(trainer) -> Path | None:
     return Path(trainer.log_dir)
 
 
+def peak_rss_mb() -> float:
+    """This process's peak resident memory so far (the run's, in a ``mute-slam fit`` process)."""
+    peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+    return peak / 2**20 if sys.platform == "darwin" else peak / 1024  # bytes on macOS, KiB on Linux
+
+
 def write_run_outputs(run_dir: str | Path, state: SLAMState, loop: SLAMLoop, gt_mesh: Path | None = None,
                       status: str = "finished", extra: dict | None = None) -> dict:
     """Write ``trajectory/estimated.tum`` first (small and the most valuable), and with ground truth
     ``trajectory/groundtruth.tum``, ``trajectory/trajectory.png`` and ``eval.json`` (ATE and its protocol);
-    then ``metrics.json`` (``status``, counts, time per frame, the same ATE, and ``extra``, e.g. a realtime
+    then ``metrics.json`` (``status``, counts, time per frame, peak memory, the same ATE, and ``extra``, e.g. a realtime
     replay's dropped frames). Returns the metrics."""
     run_dir = Path(run_dir)
     trajectory = run_dir / "trajectory"
@@ -46,6 +54,7 @@ def write_run_outputs(run_dir: str | Path, state: SLAMState, loop: SLAMLoop, gt_
         "keyframes": len(state.keyframes),
         "parameters": state.scene.parameter_count(),
         "seconds_per_frame": float(np.mean(seconds)) if seconds else None,
+        "peak_rss_mb": peak_rss_mb(),
     }
     known = state.trajectory.known().numpy()
     if known.sum() >= 3:

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import fcntl
 from pathlib import Path
 from typing import Literal
 
@@ -12,6 +13,16 @@ from mute_slam.synthetic.sequence import SequenceSpec, write_sequence
 
 def synthetic_cache_dir() -> Path:
     return cache_root() / "synthetic"
+
+
+def _render_once(spec: SequenceSpec, folder: Path) -> None:
+    """Render the sequence unless another process (a parallel benchmark run) has just done it: writers take
+    turns on a lock file, and a finished folder is never replaced while somebody reads it."""
+    folder.parent.mkdir(parents=True, exist_ok=True)
+    with open(folder.with_name(f".{folder.name}.lock"), "w") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)
+        if not (folder / "sequence.json").is_file():
+            write_sequence(spec, folder, overwrite=True)  # replaces an incomplete folder only
 
 
 class SyntheticDataset(ReplicaDataset):
@@ -48,5 +59,5 @@ class SyntheticDataset(ReplicaDataset):
         self.spec = SequenceSpec(scene, frames, width, height, seed, noise)
         folder = Path(root or synthetic_cache_dir()) / self.spec.key()
         if not (folder / "sequence.json").is_file():
-            write_sequence(self.spec, folder, overwrite=True)
+            _render_once(self.spec, folder)
         super().__init__(folder, stride=stride, max_frames=max_frames, resize=resize, crop_edge=crop_edge)
