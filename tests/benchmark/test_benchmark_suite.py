@@ -164,3 +164,25 @@ def test_workers_never_oversubscribe_the_cores():
     assert local_workers(None, 1) >= 1
     with pytest.raises(DataError, match="--workers 1000"):
         local_workers(1000, 1)
+
+
+def test_progress_counts_and_eta(tmp_path):
+    from mute_slam.benchmark.progress import SweepProgress
+
+    runs = load_suite(_suite(tmp_path, "seeds: [0, 1, 2, 3, 4]\nrows: [{name: r}]\n")).runs
+    stream = io.StringIO()
+    progress = SweepProgress(total=5, slots=2, stream=stream)
+    progress.skipped(runs[0], "done earlier")
+    progress.skipped(runs[1], "no data")
+    progress.start(runs[2])
+    progress.start(runs[3])
+    progress.end(runs[2], {"status": "finished", "wall_s": 60.0, "metrics": {"ate_rmse_m": 0.0123}})
+    progress.end(runs[3], {"status": "failed", "error": "mute-slam fit: error: x"})
+    lines = stream.getvalue().splitlines()
+    assert lines[0].startswith("[1/5 done, 0 running, 0 failed, 4 to go, ETA ?] done earlier: r / MUTE-SLAM / seed 0")
+    assert "1 without data" in lines[1]
+    # one run left, one running: 2 x 60 s over 2 slots
+    assert lines[4] == ("[2/5 done, 1 running, 0 failed, 1 to go, 1 without data, ETA 1m00s] done: "
+                        "r / MUTE-SLAM / seed 2 (ATE 1.23 cm, 0.00 s/frame, 1m00s)")
+    assert lines[5].endswith("FAILED: r / MUTE-SLAM / seed 3: mute-slam fit: error: x")
+    assert progress.summary().startswith("2 of 5 runs done, 1 failed, 1 without data")
