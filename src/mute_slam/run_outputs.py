@@ -40,8 +40,8 @@ def write_run_outputs(run_dir: str | Path, state: SLAMState, loop: SLAMLoop, gt_
                       status: str = "finished", extra: dict | None = None) -> dict:
     """Write ``trajectory/estimated.tum`` first (small and the most valuable), and with ground truth
     ``trajectory/groundtruth.tum``, ``trajectory/trajectory.png`` and ``eval.json`` (ATE and its protocol);
-    then ``metrics.json`` (``status``, counts, time per frame, peak memory, the same ATE, and ``extra``, e.g. a realtime
-    replay's dropped frames). Returns the metrics."""
+    then ``metrics.json`` (``status``, counts, time per frame, peak memory, the same ATE, and ``extra``, e.g. a
+    realtime replay's dropped frames). Returns the metrics."""
     run_dir = Path(run_dir)
     trajectory = run_dir / "trajectory"
     indices, stamps, estimated, ground_truth = state.trajectory.arrays()

@@ -186,3 +186,35 @@ def test_progress_counts_and_eta(tmp_path):
                         "r / MUTE-SLAM / seed 2 (ATE 1.23 cm, 0.00 s/frame, 1m00s)")
     assert lines[5].endswith("FAILED: r / MUTE-SLAM / seed 3: mute-slam fit: error: x")
     assert progress.summary().startswith("2 of 5 runs done, 1 failed, 1 without data")
+
+
+def test_execute_retries_a_crash_but_not_an_input_error(tmp_path, monkeypatch):
+    from mute_slam.benchmark import execute as execute_module
+    from mute_slam.benchmark.worker import RESULT
+
+    spec = load_suite(_suite(tmp_path, "rows: [{name: r}]\n")).runs[0]
+    calls = []
+
+    def crash_then_finish(spec, folder, attempt):
+        calls.append(attempt)
+        (folder / "log.txt").write_text(f"attempt {attempt}\n")
+        if attempt == 1:
+            return -9
+        (folder / RESULT).write_text(json.dumps({"key": spec.key, "metrics": {}, "eval": {}}))
+        return 0
+
+    monkeypatch.setattr(execute_module, "_run_worker", crash_then_finish)
+    record = execute_module.execute(spec, tmp_path / "run", retries=1)
+    assert calls == [1, 2] and record["status"] == "finished" and record["attempts"] == 2
+    assert execute_module.done_result(spec, tmp_path / "run")["attempts"] == 2
+
+    def input_error(spec, folder, attempt):
+        calls.append(attempt)
+        (folder / "log.txt").write_text("mute-slam fit: error: unknown option\n")
+        return 2
+
+    calls.clear()
+    monkeypatch.setattr(execute_module, "_run_worker", input_error)
+    record = execute_module.execute(spec, tmp_path / "other", retries=3)
+    assert calls == [1] and record["status"] == "failed"
+    assert record["error"] == "mute-slam fit: error: unknown option"

@@ -1,7 +1,7 @@
 """Run one :class:`RunSpec` to a result: the worker process with its thread budget, a log, and retries.
 
 Both backends call :func:`execute` (the Ray backend on the node that runs the task). A run whose
-``result.json`` carries its key is done and is not run again; a crashed or killed run is started again and
+``result.json`` carries its key is done (:func:`done_result`) and the sweep does not start it; a crashed or killed run is started again and
 its fit continues from ``last.ckpt``; an input error (exit status 2) is reported at once, as retrying it
 would fail the same way.
 """
@@ -37,12 +37,9 @@ def done_result(spec: RunSpec, folder: Path) -> dict | None:
 
 
 def execute(spec: RunSpec, folder: Path, retries: int = 1) -> dict:
-    """Run ``spec`` in ``folder`` (unless it is done) and return its record: ``status`` (finished, cached,
-    failed), ``error``, ``attempts``, ``wall_s`` and the stored ``metrics``/``eval``."""
+    """Run ``spec`` in ``folder`` and return its record: ``status`` (finished, failed), ``error``,
+    ``attempts``, ``wall_s`` and the stored ``metrics``/``eval``. (The sweep skips runs that are done.)"""
     folder = Path(folder)
-    stored = done_result(spec, folder)
-    if stored is not None:
-        return {"status": "cached", "error": "", "attempts": 0, "wall_s": stored.get("wall_s"), **stored}
     folder.mkdir(parents=True, exist_ok=True)
     atomic_write_json(folder / SPEC, spec.to_dict())
     start, error = time.monotonic(), ""
