@@ -34,7 +34,7 @@ class FrameProgressBar(TQDMProgressBar):
     def _count_frames(self, trainer, pl_module) -> None:
         data = trainer.datamodule
         bar = self.train_progress_bar
-        bar.reset(total=len(data.dataset) if hasattr(data, "dataset") else None)
+        bar.reset(total=getattr(data, "frame_count", None))
         bar.n = bar.initial = pl_module.slam_loop.frames_done  # the rate counts this run's frames only
         bar.refresh()
 

@@ -137,7 +137,7 @@ class MuteSLAM(L.LightningModule):
             data = self.trainer.datamodule
             gt_mesh, replay = None, {}
             if isinstance(data, FrameDataModule):
-                gt_mesh = data.dataset.gt_mesh_path
+                gt_mesh = data.gt_mesh_path
                 replay = {"realtime": True, "dropped_frames": data.dropped} if data.realtime else {}
             self.run_metrics = write_run_outputs(folder, self.state, self.slam_loop, gt_mesh, status, replay)
         return self.run_metrics

@@ -7,6 +7,7 @@ from mute_slam.data.folder import FolderDataset
 from mute_slam.data.modules import (
     ApartmentDataModule,
     FolderDataModule,
+    RealSenseDataModule,
     ReplicaDataModule,
     RosbagDataModule,
     ScanNetDataModule,
@@ -24,7 +25,7 @@ from mute_slam.errors import DataError, DataWarning
 
 __all__ = [
     "ApartmentDataModule", "ApartmentDataset", "DataError", "DataWarning", "FolderDataModule", "FolderDataset",
-    "FrameDataModule", "FrameDataset", "FrameStream", "ReplicaDataModule", "ReplicaDataset", "RosbagDataModule",
+    "FrameDataModule", "FrameDataset", "FrameStream", "RealSenseDataModule", "ReplicaDataModule", "ReplicaDataset", "RosbagDataModule",
     "RosbagDataset", "ScanNetDataModule",
     "ScanNetDataset", "SevenScenesDataModule", "SevenScenesDataset", "SyntheticDataModule", "SyntheticDataset",
     "TUMDataModule", "TUMDataset",

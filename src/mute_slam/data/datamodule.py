@@ -84,6 +84,16 @@ class FrameDataModule(L.LightningDataModule):
             self._dataset = self.make_dataset()
         return self._dataset
 
+    @property
+    def frame_count(self) -> int | None:
+        """Frames the run will process (None where unknown: a live source)."""
+        return len(self.dataset)
+
+    @property
+    def gt_mesh_path(self):
+        """The data set's ground-truth mesh, if it has one (``metrics.json`` records it for ``eval``)."""
+        return self.dataset.gt_mesh_path
+
     def setup(self, stage: str | None = None) -> None:
         # Build (and for synthetic data, render) the sequence before the first frame's clock starts.
         _ = self.dataset

@@ -13,6 +13,7 @@ from mute_slam.data.apartment import APARTMENT_DEPTH_SCALE, ApartmentDataset
 from mute_slam.data.base import FrameDataset
 from mute_slam.data.datamodule import FrameDataModule
 from mute_slam.data.folder import FolderDataset
+from mute_slam.data.live import LiveStream
 from mute_slam.data.replica import ReplicaDataset
 from mute_slam.data.rosbag import TUM_CAMERA_INFO_TOPIC, TUM_COLOR_TOPIC, TUM_DEPTH_TOPIC, RosbagDataset
 from mute_slam.data.scannet import SCANNET_DEPTH_SCALE, ScanNetDataset
@@ -189,3 +190,50 @@ class FolderDataModule(FrameDataModule):
 
     def make_dataset(self) -> FrameDataset:
         return FolderDataset(self.root, **self.frame_options)
+
+
+class RealSenseDataModule(FrameDataModule):
+    """A live Intel RealSense camera (``pyrealsense2``: ``pip install 'mute-slam[realsense]'``): colour and
+    depth at one mode, depth aligned to colour, intrinsics and depth scale from the device. The camera does not
+    wait for SLAM: frames that arrive while one is processed are dropped (the newest wins), counted in the
+    progress bar and ``metrics.json``. Ctrl-C ends the run as at the end of a sequence.
+
+    Args:
+        width, height, fps: the stream mode (``rs-enumerate-devices`` lists a camera's).
+        serial: which camera (default: the first one found).
+        timeout: seconds without a frame before the run stops with an error.
+        max_frames: end after this many processed frames (None: until Ctrl-C).
+    """
+
+    def __init__(self, width: int = 640, height: int = 480, fps: int = 30, serial: str | None = None,
+                 timeout: float = 5.0, max_frames: int | None = None) -> None:
+        super().__init__(max_frames=max_frames, realtime=True, fps=float(fps))
+        self.options = dict(width=width, height=height, fps=fps, serial=serial, timeout=timeout)
+        self.device = None  # an ``rs.device`` to use instead of looking one up (tests: a software device)
+        self.camera = None
+
+    @property
+    def frame_count(self) -> int | None:
+        return self.max_frames
+
+    @property
+    def gt_mesh_path(self):
+        return None
+
+    def setup(self, stage: str | None = None) -> None:
+        if self.camera is None:
+            from mute_slam.data.realsense import RealSenseCamera
+
+            self.camera = RealSenseCamera(**self.options, device=self.device)
+            self.camera.start()
+
+    def train_dataloader(self) -> LiveStream:
+        if self._stream is None:
+            self._stream = LiveStream(self.camera.read, self.max_frames, timeout=self.options["timeout"])
+        return self._stream
+
+    def teardown(self, stage: str | None = None) -> None:
+        if self._stream is not None:
+            self._stream.stop()
+        if self.camera is not None:
+            self.camera.stop()
