@@ -55,6 +55,7 @@ def write_run_outputs(run_dir: str | Path, state: SLAMState, loop: SLAMLoop, gt_
         "parameters": state.scene.parameter_count(),
         "seconds_per_frame": float(np.mean(seconds)) if seconds else None,
         "peak_rss_mb": peak_rss_mb(),
+        "tracking_lost_frames": len(loop.tracking_watch.lost_frames),
     }
     known = state.trajectory.known().numpy()
     if known.sum() >= 3:

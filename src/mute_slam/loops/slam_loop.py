@@ -16,6 +16,7 @@ from mute_slam.loops.config import BundleAdjustmentConfig, ConcurrencyConfig, Ma
 from mute_slam.loops.mapping_loop import MappingLoop
 from mute_slam.loops.mapping_worker import MappingWorker
 from mute_slam.loops.tracking_loop import TrackingLoop
+from mute_slam.loops.tracking_watch import TrackingWatch
 from mute_slam.map.allocation import SubmapAllocation
 from mute_slam.map.optimiser import MapOptimiser
 from mute_slam.map.scene import Scene
@@ -58,6 +59,7 @@ class SLAMLoop:
                  tracking_objective: Objective, mapping_objective: Objective, allocation: SubmapAllocation,
                  keyframing: Keyframing, concurrency: ConcurrencyConfig | None = None) -> None:
         self.tracking = TrackingLoop(tracking)
+        self.tracking_watch = TrackingWatch(tracking.lost_factor)
         self.mapping = MappingLoop(mapping)
         self.bundle_adjustment = BundleAdjustmentLoop(bundle_adjustment, lr_pose=mapping.lr_pose)
         self.tracking_objective, self.mapping_objective = tracking_objective, mapping_objective
@@ -122,6 +124,7 @@ class SLAMLoop:
             self.tracking.setup(scene, self.tracking_objective, frame, pose, generator,
                                 no_velocity=len(state.trajectory) == 1)
             tracked = self.tracking.run()
+            self.tracking_watch.check(frame, tracked)
             pose = tracked.pose
         state.trajectory.record(frame, pose)
         if not first:

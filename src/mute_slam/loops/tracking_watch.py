@@ -1,0 +1,54 @@
+"""A warning when tracking probably lost the camera, so a user knows which frame to look at."""
+
+from __future__ import annotations
+
+import statistics
+import warnings
+from collections import deque
+
+from mute_slam.errors import DataWarning
+from mute_slam.hooks import TrackingResult
+from mute_slam.structures import Frame
+
+
+class TrackingWatch:
+    """Compares each frame's tracking loss (its best iterate) with the median of the frames before. A loss
+    ``factor`` times that median means the camera moved further than tracking could follow (or the view left
+    the map): the pose, and the map built from it, are likely wrong from there. It warns once when that starts
+    and once when the loss is back to normal, and counts the frames in between (``metrics.json``).
+
+    On the synthetic room the loss of a normal frame stayed within 4x the median of the 20 before it.
+
+    Args:
+        factor: how many times the recent median counts as lost (0 = off).
+        window: frames in the median.
+        warmup: frames needed before judging.
+    """
+
+    def __init__(self, factor: float = 8.0, window: int = 20, warmup: int = 5) -> None:
+        self.factor, self.warmup = factor, warmup
+        self.recent: deque[float] = deque(maxlen=window)
+        self.lost_frames: list[int] = []
+        self.streak = 0  # suspect frames in a row
+
+    def check(self, frame: Frame, result: TrackingResult) -> bool:
+        """Judge ``frame``; returns whether it counts as lost."""
+        if not self.factor or not result.losses:
+            return False
+        loss = min(result.losses)
+        typical = statistics.median(self.recent) if len(self.recent) >= self.warmup else None
+        lost = typical is not None and loss > self.factor * typical
+        if lost and not self.streak:
+            warnings.warn(f"{frame.describe()}: tracking loss {loss:.3g} is {loss / typical:.0f}x the recent median "
+                          f"({typical:.3g}): the camera may have moved too fast and tracking may be lost; the pose "
+                          "and the map from here on are suspect", DataWarning, stacklevel=2)
+        elif self.streak and not lost:
+            warnings.warn(f"{frame.describe()}: tracking loss back to normal after {self.streak} suspect frame(s)",
+                          DataWarning, stacklevel=2)
+        if lost:
+            self.streak += 1
+            self.lost_frames.append(frame.index)
+        else:
+            self.streak = 0
+            self.recent.append(loss)  # a lost frame's loss would raise the median and hide the next ones
+        return lost
