@@ -24,14 +24,19 @@ def add_policy_arguments(parser) -> None:
     parser.link_arguments("keyframes", "model.keyframes", apply_on="instantiate")
 
 
-def read_run_config(path: Path) -> dict:
-    """The sections of a run's ``config.yaml`` (DataError naming the file when it is missing or broken)."""
+def read_yaml(path: Path, missing: str):
+    """A YAML file's content; ``missing`` is the error when there is no such file, a broken one names it."""
     if not path.is_file():
-        raise DataError(f"run config not found: {path} (pass --config)")
+        raise DataError(missing)
     try:
-        config = yaml.safe_load(path.read_text())
+        return yaml.safe_load(path.read_text())
     except yaml.YAMLError as error:
         raise DataError(f"{path}: not valid YAML ({str(error).splitlines()[0]})") from None
+
+
+def read_run_config(path: Path) -> dict:
+    """The sections of a run's ``config.yaml`` (DataError naming the file when it is missing or broken)."""
+    config = read_yaml(path, f"run config not found: {path} (pass --config)")
     if not isinstance(config, dict) or "model" not in config:
         raise DataError(f"{path}: not a mute-slam run config (no model section)")
     return config

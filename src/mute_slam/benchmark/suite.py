@@ -13,10 +13,9 @@ import json
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
-import yaml
-
 import mute_slam
 from mute_slam.errors import DataError
+from mute_slam.run_config import read_yaml
 
 SUITE_KEYS = {"name", "description", "threads", "seeds", "data_dir", "eval", "configs", "rows"}
 ROW_KEYS = {"name", "config", "root", "args", "configs"}
@@ -94,12 +93,7 @@ def load_suite(path: str | Path, data_dir: str | Path | None = None, threads: in
     """Read and expand a suite file. Relative config paths are relative to the suite file, relative data
     roots to ``data_dir`` (default: the suite's ``data_dir``, else ``data``, from the current folder)."""
     path = Path(path)
-    if not path.is_file():
-        raise DataError(f"suite file not found: {path}")
-    try:
-        suite = yaml.safe_load(path.read_text())
-    except yaml.YAMLError as error:
-        raise DataError(f"{path}: not valid YAML ({str(error).splitlines()[0]})") from None
+    suite = read_yaml(path, f"suite file not found: {path}")
     if not isinstance(suite, dict) or not isinstance(suite.get("rows"), list) or not suite["rows"]:
         raise DataError(f"{path}: a suite needs a non-empty list 'rows'")
     _check_keys(suite, SUITE_KEYS, path, "the suite")
