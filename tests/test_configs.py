@@ -16,7 +16,11 @@ from tests.data.layouts import (write_apartment, write_folder, write_rosbag, wri
 
 TINY = ["--model.mapping.first_iters", "2", "--model.tracking.iters", "1", "--model.mapping.iters", "1"]
 SYNTHETIC_TINY = ["--data.frames", "3", "--data.width", "48", "--data.height", "36"]  # + --data.root (cache)
-CONFIGS = sorted(p.relative_to(REPO / "configs").as_posix() for p in (REPO / "configs").rglob("*.yaml"))
+# configs/realsense.yaml needs a camera in the same process: tests/data/test_realsense.py runs it on
+# librealsense's software device.
+LIVE = {"realsense.yaml"}
+CONFIGS = sorted(name for p in (REPO / "configs").rglob("*.yaml")
+                 if (name := p.relative_to(REPO / "configs").as_posix()) not in LIVE)
 
 
 def _frames(tmp_path):
