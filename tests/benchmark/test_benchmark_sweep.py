@@ -135,11 +135,13 @@ def test_ray_without_address_starts_a_private_cluster_and_redoes_only_what_is_mi
     assert runs == {("room", "MUTE-SLAM", 0): "cached", ("room", "MUTE-SLAM", 1): "finished"}
 
 
-def test_killed_sweep_resumes_without_rerunning_finished_runs(tmp_path):
+@pytest.mark.parametrize("how", [signal.SIGINT, signal.SIGKILL], ids=["ctrl-c", "kill-9"])
+def test_stopped_sweep_resumes_without_rerunning_finished_runs(tmp_path, how):
+    """Ctrl-C ends the running fits (exit 130, their checkpoints kept); kill -9 takes them along too."""
     out = tmp_path / "bench_killed"
     only = ["--only", "room/MUTE-SLAM", "--workers", "1"]  # seed 0, then seed 1
     command = [sys.executable, "-m", "mute_slam.cli", "benchmark", str(SMOKE), "--out", str(out), *only]
-    sweep = subprocess.Popen(command, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    sweep = subprocess.Popen(command, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
 
     def second_run_has_a_checkpoint() -> bool:
         return bool(list(out.glob("runs/*/*/*/result.json"))) and any(
@@ -149,8 +151,12 @@ def test_killed_sweep_resumes_without_rerunning_finished_runs(tmp_path):
     while time.monotonic() < deadline and not second_run_has_a_checkpoint():
         time.sleep(0.05)
     assert sweep.poll() is None, "the sweep ended before it could be killed"
-    sweep.send_signal(signal.SIGKILL)
-    sweep.wait()
+    sweep.send_signal(how)
+    _, said = sweep.communicate(timeout=60)
+    if how == signal.SIGINT:
+        assert sweep.returncode == 130 and "mute-slam benchmark: error: interrupted: 1 of 2 runs done" in said
+    else:
+        assert sweep.returncode == -signal.SIGKILL
     time.sleep(1.0)
     workers = [p for p in psutil.process_iter(["cmdline"]) if str(out) in " ".join(p.info["cmdline"] or [])]
     assert not workers, "runs outlived the killed sweep"

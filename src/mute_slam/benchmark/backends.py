@@ -15,7 +15,7 @@ import tempfile
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
-from mute_slam.benchmark.execute import execute
+from mute_slam.benchmark.execute import execute, stop_all
 from mute_slam.benchmark.progress import SweepProgress
 from mute_slam.benchmark.suite import RunSpec
 from mute_slam.errors import DataError
@@ -46,7 +46,12 @@ def run_local(specs: list[RunSpec], out: Path, retries: int, workers: int, progr
         return record
 
     with ThreadPoolExecutor(max_workers=workers, thread_name_prefix="benchmark-run") as pool:
-        return list(pool.map(one, specs))
+        futures = [pool.submit(one, spec) for spec in specs]
+        try:
+            return [future.result() for future in futures]
+        except KeyboardInterrupt:
+            stop_all()  # before the pool waits for its threads, which wait for their runs
+            raise
 
 
 # ---- Ray ----------------------------------------------------------------------------------------------

@@ -6,7 +6,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from mute_slam.errors import DataError
+from mute_slam.errors import DataError, RunError
 
 
 def parser() -> argparse.ArgumentParser:
@@ -72,12 +72,16 @@ def sweep(args) -> int:
     for index, record in records.items():
         progress.skipped(suite.runs[index], "done earlier" if record["status"] == "cached" else record["status"])
     specs = [suite.runs[i] for i in todo]
-    if specs and args.backend == "local":
-        done = backends.run_local(specs, out, args.retries, slots, progress)
-    elif specs:
-        done = backends.run_ray(specs, out, args.retries, args.address, slots * threads, progress)
-    else:
-        done = []
+    try:
+        if specs and args.backend == "local":
+            done = backends.run_local(specs, out, args.retries, slots, progress)
+        elif specs:
+            done = backends.run_ray(specs, out, args.retries, args.address, slots * threads, progress)
+        else:
+            done = []
+    except KeyboardInterrupt:
+        raise RunError(f"interrupted: {progress.done} of {len(suite.runs)} runs done; the same command continues "
+                       "the others from their checkpoints", 130) from None
     records.update(zip(todo, done))
     runs = [run_row(spec, {"metrics": {}, "eval": {}, **records[i]}, out) for i, spec in enumerate(suite.runs)]
     write_results(suite, runs, out)

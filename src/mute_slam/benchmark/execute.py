@@ -14,6 +14,7 @@ import os
 import signal
 import subprocess
 import sys
+import threading
 import time
 from pathlib import Path
 
@@ -22,6 +23,17 @@ from mute_slam.benchmark.worker import RESULT, SPEC
 from mute_slam.benchmark.suite import RunSpec
 
 LOG = "log.txt"
+_running: set[subprocess.Popen] = set()  # worker processes of this sweep, for stop_all()
+_stopping = threading.Event()
+
+
+def stop_all() -> None:
+    """Ctrl-C of the sweep: start no more runs and end those running (each keeps its last checkpoint, so the
+    next call continues it). Their processes are in sessions of their own, out of reach of the terminal's
+    Ctrl-C, which would make a fit stop as if its sequence had ended."""
+    _stopping.set()
+    for process in list(_running):
+        process.terminate()
 
 
 def done_result(spec: RunSpec, folder: Path) -> dict | None:
@@ -42,8 +54,11 @@ def execute(spec: RunSpec, folder: Path, retries: int = 1) -> dict:
     folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)
     atomic_write_json(folder / SPEC, spec.to_dict())
-    start, error = time.monotonic(), ""
+    start, error, attempt = time.monotonic(), "interrupted before it started", 0
     for attempt in range(1, retries + 2):
+        if _stopping.is_set():
+            return {"status": "interrupted", "error": "the sweep was interrupted", "attempts": attempt - 1,
+                    "wall_s": time.monotonic() - start, "key": spec.key, "metrics": {}, "eval": {}}
         code = _run_worker(spec, folder, attempt)
         stored = done_result(spec, folder)
         if code == 0 and stored is not None:
@@ -64,13 +79,12 @@ def _run_worker(spec: RunSpec, folder: Path, attempt: int) -> int:
         log.flush()
         process = subprocess.Popen([sys.executable, "-m", "mute_slam.benchmark.worker", str(folder)],
                                    stdout=log, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL, env=env,
-                                   preexec_fn=_die_with_parent)
+                                   start_new_session=True, preexec_fn=_die_with_parent)
+        _running.add(process)
         try:
             return process.wait()
-        except BaseException:  # Ctrl-C or a stopped sweep: the run stops too (its checkpoint stays)
-            process.terminate()
-            process.wait()
-            raise
+        finally:
+            _running.discard(process)
 
 
 def _die_with_parent() -> None:

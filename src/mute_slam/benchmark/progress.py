@@ -46,6 +46,9 @@ class SweepProgress:
 
     def _end(self, spec: RunSpec, record: dict) -> None:
         self.running -= 1
+        if record["status"] == "interrupted":  # it continues from its checkpoint next time
+            self._line(f"interrupted: {spec.name}")
+            return
         if record["status"] == "failed":
             self.failed += 1
             self._line(f"FAILED: {spec.name}: {record['error']}")
@@ -59,6 +62,7 @@ class SweepProgress:
                    f"{_duration(record.get('wall_s') or 0)})")
 
     def left(self) -> int:
+        """Runs not started, or interrupted."""
         return self.total - self.done - self.failed - self.running - self.skipped_runs
 
     def eta(self) -> str:
