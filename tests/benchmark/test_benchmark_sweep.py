@@ -177,6 +177,7 @@ def test_stopped_sweep_resumes_without_rerunning_finished_runs(tmp_path, how):
     assert [p.name for p in killed.glob("version_*")] == ["version_0"]
     data = results(out)
     assert [r["status"] for r in data["runs"]] == ["cached", "finished"]
+    assert [r["frames"] for r in data["runs"]] == [8, 8]  # the resumed fit went on to the end
     assert "done earlier: room / MUTE-SLAM / seed 0" in result.stderr
 
 
