@@ -15,7 +15,7 @@ import tempfile
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
-from mute_slam.benchmark.execute import execute, stop_all
+from mute_slam.benchmark.execute import execute, stop_all, unfinished
 from mute_slam.benchmark.progress import SweepProgress
 from mute_slam.benchmark.suite import RunSpec
 from mute_slam.errors import DataError
@@ -102,8 +102,7 @@ def run_ray(specs: list[RunSpec], out: Path, retries: int, address: str | None, 
                 record, archive = ray.get(ref)
                 unpack(archive, spec.folder(out))
             except ray.exceptions.RayError as error:  # the node or worker died: the run is not done
-                record = {"status": "failed", "error": f"Ray task failed: {str(error).splitlines()[0]}",
-                          "attempts": 1, "wall_s": None, "key": spec.key, "metrics": {}, "eval": {}}
+                record = unfinished(spec, "failed", f"Ray task failed: {str(error).splitlines()[0]}", 1, None)
             records[index] = record
             progress.end(spec, record)
         return records

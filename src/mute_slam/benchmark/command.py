@@ -47,6 +47,8 @@ def sweep(args) -> int:
     from mute_slam.benchmark.results import run_row, write_results
     from mute_slam.benchmark.suite import load_suite
 
+    if args.retries < 0:
+        raise DataError(f"--retries {args.retries}: must be 0 or more")
     suite = load_suite(args.suite, args.data_dir, args.threads)
     if args.only:
         suite = suite.select(args.only)

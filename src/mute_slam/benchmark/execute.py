@@ -1,9 +1,9 @@
 """Run one :class:`RunSpec` to a result: the worker process with its thread budget, a log, and retries.
 
 Both backends call :func:`execute` (the Ray backend on the node that runs the task). A run whose
-``result.json`` carries its key is done (:func:`done_result`) and the sweep does not start it; a crashed or killed run is started again and
-its fit continues from ``last.ckpt``; an input error (exit status 2) is reported at once, as retrying it
-would fail the same way.
+``result.json`` carries its key is done (:func:`done_result`) and the sweep does not start it; a crashed or
+killed run is started again and its fit continues from ``last.ckpt``; an input error (exit status 2) is
+reported at once, as retrying it would fail the same way.
 """
 
 from __future__ import annotations
@@ -48,17 +48,22 @@ def done_result(spec: RunSpec, folder: Path) -> dict | None:
     return stored if stored.get("key") == spec.key else None
 
 
+def unfinished(spec: RunSpec, status: str, error: str, attempts: int, wall_s: float | None) -> dict:
+    """The record of a run that did not finish (``failed`` or ``interrupted``)."""
+    return {"status": status, "error": error, "attempts": attempts, "wall_s": wall_s, "key": spec.key,
+            "metrics": {}, "eval": {}}
+
+
 def execute(spec: RunSpec, folder: Path, retries: int = 1) -> dict:
     """Run ``spec`` in ``folder`` and return its record: ``status`` (finished, failed), ``error``,
     ``attempts``, ``wall_s`` and the stored ``metrics``/``eval``. (The sweep skips runs that are done.)"""
     folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)
     atomic_write_json(folder / SPEC, spec.to_dict())
-    start, error, attempt = time.monotonic(), "interrupted before it started", 0
+    start, error, attempt = time.monotonic(), "", 0
     for attempt in range(1, retries + 2):
         if _stopping.is_set():
-            return {"status": "interrupted", "error": "the sweep was interrupted", "attempts": attempt - 1,
-                    "wall_s": time.monotonic() - start, "key": spec.key, "metrics": {}, "eval": {}}
+            return unfinished(spec, "interrupted", "the sweep was interrupted", attempt - 1, time.monotonic() - start)
         code = _run_worker(spec, folder, attempt)
         stored = done_result(spec, folder)
         if code == 0 and stored is not None:
@@ -68,8 +73,7 @@ def execute(spec: RunSpec, folder: Path, retries: int = 1) -> dict:
         error = last_error(folder / LOG, code)
         if code == 2:
             break
-    return {"status": "failed", "error": error, "attempts": attempt, "wall_s": time.monotonic() - start,
-            "key": spec.key, "metrics": {}, "eval": {}}
+    return unfinished(spec, "failed", error, attempt, time.monotonic() - start)
 
 
 def _run_worker(spec: RunSpec, folder: Path, attempt: int) -> int:
