@@ -164,7 +164,7 @@ def test_stopped_sweep_resumes_without_rerunning_finished_runs(tmp_path, how):
     interrupted = {p.parent for p in out.glob("runs/*/*/*/log.txt")} - finished
     assert finished and interrupted
     [killed] = interrupted
-    fit_done = bool(list(killed.glob("version_*/mesh/final.ply")))  # killed in eval, after the fit
+    fit_done = (killed / "fit.json").is_file()  # killed in eval, after the fit
     before = logs(out)
     result = benchmark(SMOKE, "--out", out, *only)
     after = logs(out)

@@ -1,8 +1,8 @@
 """One benchmark run in its own process: ``python -m mute_slam.benchmark.worker FOLDER``.
 
 Reads ``FOLDER/spec.json``, runs a normal ``mute-slam fit`` into ``FOLDER/version_N`` (continuing from its
-``last.ckpt`` when an earlier attempt left one, skipping the fit when an earlier attempt finished it), then
-``mute-slam eval``, and writes ``FOLDER/result.json`` last: its presence means the run is done.
+``last.ckpt`` when an earlier attempt left one, skipping the fit when an earlier attempt finished it:
+``FOLDER/fit.json``), then ``mute-slam eval``, and writes ``FOLDER/result.json`` last: the run is done.
 Exit status: fit's or eval's (2 = the input is wrong, trying again will not help).
 """
 
@@ -15,7 +15,7 @@ from pathlib import Path
 from mute_slam.atomic import atomic_write_json
 from mute_slam.benchmark.suite import RunSpec
 
-SPEC, RESULT = "spec.json", "result.json"
+SPEC, RESULT, FIT_DONE = "spec.json", "result.json", "fit.json"
 
 
 def run_folders(folder: Path) -> list[Path]:
@@ -24,13 +24,23 @@ def run_folders(folder: Path) -> list[Path]:
     return sorted(found, key=lambda p: int(p.name[8:]))
 
 
-def finished_fit(folder: Path) -> Path | None:
-    """The newest run folder whose fit finished (metrics.json with status ``finished``)."""
+def newest_finished(folder: Path) -> Path | None:
+    """The newest run folder whose metrics.json says ``finished``."""
     for run in reversed(run_folders(folder)):
         metrics = run / "metrics.json"
         if metrics.is_file() and json.loads(metrics.read_text()).get("status") == "finished":
             return run
     return None
+
+
+def finished_fit(folder: Path) -> Path | None:
+    """The run folder of a fit that returned (``fit.json``): metrics.json alone is written before the meshes
+    and the final checkpoint, so a fit killed after it is not done."""
+    done = folder / FIT_DONE
+    if not done.is_file():
+        return None
+    run = folder / json.loads(done.read_text())["run"]
+    return run if run.is_dir() else None
 
 
 def fit_argv(spec: RunSpec, folder: Path) -> list[str]:
@@ -72,9 +82,10 @@ def main(argv: list[str] | None = None) -> int:
         args = fit_argv(spec, folder)
         print("benchmark: mute-slam " + " ".join(args), flush=True)
         code = cli(args)
-        run = finished_fit(folder)
+        run = newest_finished(folder)
         if code or run is None:
             return code or 1
+        atomic_write_json(folder / FIT_DONE, {"run": run.name})
     else:
         print(f"benchmark: the fit in {run} finished earlier; evaluating it", flush=True)
     code = cli(eval_argv(spec, run))
