@@ -1,4 +1,4 @@
-# The paper's Table 6 (NICE-SLAM's Apartment, ATE RMSE). Data: DATA_DIR/Apartment (color/, depth/,
+# The paper's Table 5 (NICE-SLAM's Apartment, ATE RMSE). Data: DATA_DIR/Apartment (color/, depth/,
 # scene/trajectory.log).
 #   mute-slam benchmark suites/apartment.yaml --out bench/apartment --data-dir /path/to/Datasets
 name: apartment

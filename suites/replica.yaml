@@ -1,4 +1,4 @@
-# The paper's Table 1/2 (reconstruction on Replica, 8 scenes) and the Replica part of Table 3's tracking,
+# The paper's Tables 1 and 2 (reconstruction on the 8 Replica scenes),
 # five runs per scene as in the paper. Data: NICE-SLAM's Replica renders under DATA_DIR/Replica/<scene>
 # (with <scene>_mesh.ply beside each folder for the reconstruction metrics).
 #   mute-slam benchmark suites/replica.yaml --out bench/replica --data-dir /path/to/Datasets

@@ -1,4 +1,4 @@
-# The paper's Table 4 (ATE RMSE on six ScanNet scenes, five runs each). Data: SensReader exports under
+# The paper's Table 3 (ATE RMSE on six ScanNet scenes, five runs each). Data: SensReader exports under
 # DATA_DIR/scannet/<scene> (color/, depth/, pose/, intrinsic/).
 #   mute-slam benchmark suites/scannet.yaml --out bench/scannet --data-dir /path/to/Datasets
 name: scannet

@@ -3,7 +3,7 @@
 #   mute-slam benchmark suites/synthetic.yaml --out bench/synthetic            # local, cores // threads at once
 #   mute-slam benchmark suites/synthetic.yaml --out bench/synthetic --backend ray
 # The room runs its first 100 of 200 frames and the apartment its first 300 of 650 (two of its three
-# rooms), so that the whole suite takes about half an hour on two cores; drop max_frames for the full ones.
+# rooms), so that the whole suite takes about 35 minutes on two cores; drop max_frames for the full ones.
 name: synthetic
 description: >-
   MUTE-SLAM and the ablations of the paper's Table 7 on the synthetic room (first 100 frames) and the

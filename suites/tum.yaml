@@ -1,4 +1,4 @@
-# The paper's Table 5 (ATE RMSE on TUM RGB-D fr1/desk, fr2/xyz, fr3/office, five runs each). Data: the
+# The paper's Table 4 (ATE RMSE on TUM RGB-D fr1/desk, fr2/xyz, fr3/office, five runs each). Data: the
 # original TUM folders under DATA_DIR/TUM_RGBD.
 #   mute-slam benchmark suites/tum.yaml --out bench/tum --data-dir /path/to/Datasets
 name: tum
