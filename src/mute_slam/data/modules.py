@@ -20,6 +20,7 @@ from mute_slam.data.scannet import SCANNET_DEPTH_SCALE, ScanNetDataset
 from mute_slam.data.seven_scenes import SEVEN_SCENES_DEPTH_SCALE, SevenScenesDataset
 from mute_slam.data.synthetic import SyntheticDataset
 from mute_slam.data.tum import TUM_DEPTH_SCALE, TUMDataset
+from mute_slam.errors import DataError
 
 
 class SyntheticDataModule(FrameDataModule):
@@ -219,6 +220,9 @@ class RealSenseDataModule(FrameDataModule):
     @property
     def gt_mesh_path(self):
         return None
+
+    def make_dataset(self) -> FrameDataset:
+        raise DataError("a live RealSense run has no recorded frames to read again")
 
     def setup(self, stage: str | None = None) -> None:
         if self.camera is None:
