@@ -12,12 +12,19 @@ from mute_slam.errors import DataError
 FAILED_MARKER = "FAILED"  # in a kept run folder whose fit failed: the error, one line
 
 
+def versions(runs: Path) -> list[Path]:
+    """The ``version_N`` folders under ``runs``, by N (oldest first)."""
+    found = [(int(m.group(1)), p) for p in (runs.iterdir() if runs.is_dir() else ())
+             if (m := re.fullmatch(r"version_(\d+)", p.name)) and p.is_dir()]
+    return [p for _, p in sorted(found)]
+
+
 def reserve_version(runs: Path) -> int:
     """Create the next free ``version_N`` folder under ``runs`` and return N. ``mkdir`` is atomic, so two
     fits started at once never share a folder."""
     runs.mkdir(parents=True, exist_ok=True)
-    numbers = [int(m.group(1)) for p in runs.iterdir() if (m := re.fullmatch(r"version_(\d+)", p.name))]
-    version = max(numbers, default=-1) + 1
+    existing = versions(runs)
+    version = int(existing[-1].name.removeprefix("version_")) + 1 if existing else 0
     while True:
         try:
             (runs / f"version_{version}").mkdir()

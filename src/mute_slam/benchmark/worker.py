@@ -14,19 +14,14 @@ from pathlib import Path
 
 from mute_slam.atomic import atomic_write_json
 from mute_slam.benchmark.suite import RunSpec
+from mute_slam.runs import versions
 
 SPEC, RESULT, FIT_DONE = "spec.json", "result.json", "fit.json"
 
 
-def run_folders(folder: Path) -> list[Path]:
-    """The ``version_N`` folders of a benchmark run, oldest first."""
-    found = [p for p in folder.glob("version_*") if p.is_dir() and p.name[8:].isdigit()]
-    return sorted(found, key=lambda p: int(p.name[8:]))
-
-
 def newest_finished(folder: Path) -> Path | None:
     """The newest run folder whose metrics.json says ``finished``."""
-    for run in reversed(run_folders(folder)):
+    for run in reversed(versions(folder)):
         metrics = run / "metrics.json"
         if metrics.is_file() and json.loads(metrics.read_text()).get("status") == "finished":
             return run
@@ -57,7 +52,7 @@ def fit_argv(spec: RunSpec, folder: Path) -> list[str]:
         argv.append(f"--data.root={spec.root}")
     argv += [f"--seed_everything={spec.seed}", f"--model.seed={spec.seed}",
              f"--trainer.logger.init_args.save_dir={folder.parent}", f"--trainer.logger.init_args.name={folder.name}"]
-    if any((run / "checkpoints" / "last.ckpt").is_file() for run in run_folders(folder)):
+    if any((run / "checkpoints" / "last.ckpt").is_file() for run in versions(folder)):
         argv += ["--ckpt_path", "last"]
     return argv
 
