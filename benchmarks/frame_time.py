@@ -27,6 +27,7 @@ import torch
 import yaml
 
 import mute_slam  # noqa: F401 - CPU set-up
+from mute_slam.encoding import cpp_kernel
 from mute_slam.hooks import PhaseResult, SLAMHooks, TrackingResult
 from mute_slam.map.submap import SubMap
 from mute_slam.metrics import TooFewPairs
@@ -43,6 +44,8 @@ VARIANTS: dict[str, dict] = {
     "separate_lookups": {"_shared_lookup": False},
     "concurrent": {"concurrency": {"enabled": True}},
     "stratified_16": {"renderer": {"init_args": {"n_stratified": 16}}},  # half the free-space samples
+    "tracking_stratified_16": {"tracking": {"n_stratified": 16}},  # half of them in tracking only
+    "tracking_stratified_8": {"tracking": {"n_stratified": 8}},
 }
 
 # Op categories of the profile, by op-name fragment (first match wins), self CPU time.
@@ -161,19 +164,21 @@ def main() -> None:
     if args.root:
         data["root"] = args.root
     print(f"{args.config.name}, {args.frames} frames, {torch.get_num_threads()} threads")
+    cpp_kernel.load()  # a first build (about 30 s) must not count as frame 0, as in fit's on_fit_start
     results = {name: run(config, VARIANTS[name]) for name in args.variants}
 
     names = list(results)
-    print(f"\n{'':36s}" + "".join(f"{n:>18s}" for n in names))
+    width = max(18, *(len(n) + 2 for n in names))
+    print(f"\n{'':36s}" + "".join(f"{n:>{width}s}" for n in names))
     rows = [("s/frame (mean)", "s_per_frame", "{:.3f}"), ("s/frame (median)", "median", "{:.3f}"),
             ("s/frame after frame 0", "after_first", "{:.3f}"),
             ("ATE RMSE cm", "ate_cm", "{:.2f}"), ("peak resident MB", "peak_mb", "{:.0f}"),
             ("tracking iterations", "iterations", "{:d}"), ("sub-maps", "submaps", "{:d}")]
     for label, key, fmt in rows:
-        print(f"{label:36s}" + "".join(f"{fmt.format(results[n][key]):>18s}" for n in names))
+        print(f"{label:36s}" + "".join(f"{fmt.format(results[n][key]):>{width}s}" for n in names))
     for phase in results[names[0]]["phases"]:
         label = f"  {phase} s/frame"
-        print(f"{label:36s}" + "".join(f"{results[n]['phases'][phase]:18.3f}" for n in names))
+        print(f"{label:36s}" + "".join(f"{results[n]['phases'][phase]:{width}.3f}" for n in names))
     if not args.no_profile:
         ops = run(config, VARIANTS[names[0]], profile=True)["ops"]
         print(f"\nops of '{names[0]}' (profiled pass, share of self CPU time):")

@@ -2,7 +2,7 @@
 
 One sub-map's TSDF and colour tri-plane tables (paper sizing, 8 x 6 x 4 m box) at ray-like points, forward
 and backward as tracking needs it (point gradient only) and as mapping does (table and point gradients).
-The old kernel encodes the two tables in two calls; the current one in one pass. Values are compared too.
+Kernels before the one-pass change (06cb448 and older) encode the two tables in two calls. Values are compared too.
 Run: ``python benchmarks/kernel_versions.py [--rev 06cb448] [--rays 1000]``.
 """
 
@@ -51,15 +51,20 @@ def main() -> None:
     coords = encoder.grid_coordinates(encoder.normalise(ray_points(args.rays, 40))).contiguous()
     grads = [torch.randn(coords.shape[0], layout.out_dim) for _ in tables]
 
+    def step(module, need_tables: bool):
+        if "one or two tables" not in (module.forward.__doc__ or ""):  # kernels before 2026-12-15: a table a call
+            outs = [module.forward(t, coords, *levels) for t in tables]
+            back = [module.backward(g, t, coords, *levels, need_tables, True) for g, t in zip(grads, tables)]
+            return outs, [b[0] for b in back], sum(b[1] for b in back)
+        outs = module.forward(tables, coords, *levels)
+        *table_grads, coord_grad = module.backward(grads, tables, coords, *levels, [need_tables] * 2, True)
+        return outs, table_grads, coord_grad
+
     def old_step(need_tables: bool):
-        outs = [old.forward(t, coords, *levels) for t in tables]
-        back = [old.backward(g, t, coords, *levels, need_tables, True) for g, t in zip(grads, tables)]
-        return outs, [b[0] for b in back], sum(b[1] for b in back)
+        return step(old, need_tables)
 
     def new_step(need_tables: bool):
-        outs = new.forward(tables, coords, *levels)
-        *table_grads, coord_grad = new.backward(grads, tables, coords, *levels, [need_tables] * 2, True)
-        return outs, table_grads, coord_grad
+        return step(new, need_tables)
 
     print(f"threads {torch.get_num_threads()}, {coords.shape[0]} points, two tables of {tables[0].numel() / 1e6:.2f} M")
     print(f"{'case':<44} {args.rev + ' ms':>12} {'current ms':>12} {'speed-up':>9}")

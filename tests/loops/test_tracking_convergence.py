@@ -4,9 +4,11 @@ closes the first tracked frame's larger miss with its longer schedule."""
 
 from __future__ import annotations
 
+import pytest
 import torch
 
 from mute_slam.components import TSDFRenderer
+from mute_slam.errors import DataError
 from mute_slam.geometry import pixel_rays
 from mute_slam.loops.config import TrackingConfig
 from mute_slam.loops.tracking_loop import TrackingLoop
@@ -101,3 +103,34 @@ def test_default_early_stop_trades_a_little_convergence_for_fewer_iterations():
     assert exact_error < 0.001 and exact_iterations < 10
     # A threshold no step reaches stops nothing.
     assert track_result(TrackingConfig(rays=500, stop_below=1e-9), offset)[1] == 10
+
+
+def test_fewer_free_space_samples_in_tracking_close_the_same_miss():
+    # tracking.n_stratified renders the tracker's rays with fewer free-space samples (the pose gradient comes
+    # from the samples near the surface); the renderer keeps its own count for mapping.
+    offset = torch.tensor([0.004, -0.003, 0.003])
+    full = track(TrackingConfig(**FULL), offset)
+    scene_sizes = []
+    original = corner_field
+
+    def counting_field(x):
+        scene_sizes.append(x.shape[0])
+        return original(x)
+
+    globals()["corner_field"] = counting_field
+    try:
+        few = track(TrackingConfig(**FULL, n_stratified=8), offset)
+    finally:
+        globals()["corner_field"] = original
+    assert scene_sizes and all(n % (8 + 8) == 0 and n <= 500 * (8 + 8) for n in scene_sizes)  # 500 rays, 8 + 8
+    assert few < 0.6 * offset.norm() and abs(few - full) < 1e-3, (few, full)
+
+
+def test_tracking_sample_count_is_restored_and_checked():
+    scene = MuteSLAM(renderer=TSDFRenderer()).scene
+    with scene.stratified_samples(8):
+        assert scene.renderer.n_stratified == 8
+    assert scene.renderer.n_stratified == 32
+    with pytest.raises(DataError, match="tracking.n_stratified must be >= 1"):
+        with scene.stratified_samples(0):
+            pass

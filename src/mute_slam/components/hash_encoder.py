@@ -81,10 +81,9 @@ class HashGridEncoder(Encoder):
         """Features of this encoder and of ``others`` (see :meth:`shares_lookup_with`) at ``x``, one pass."""
         u = self.normalise(x)
         tables = [self.table, *(other.table for other in others)]
-        features = hash_grid_encode_tables(tables, self.grid_coordinates(u), self.layout, self.backend)
-        # A point outside the box may still project inside some plane; the contract is zero for it.
-        inside = ((u >= 0) & (u <= 1)).all(dim=-1, keepdim=True)
-        return [f * inside for f in features]
+        # Every backend gives zeros to a point with a grid coordinate outside [0, 1], so a point outside the
+        # box gets zeros even where it projects inside some plane.
+        return hash_grid_encode_tables(tables, self.grid_coordinates(u), self.layout, self.backend)
 
     def count_collisions(self, x: torch.Tensor) -> int:
         """Table rows that two or more distinct grid vertices of the points ``x`` (N, 3) share.

@@ -28,7 +28,7 @@ def _hashed_level(
         corners = cell[:, None, :] + bits[None]  # (N, C, D)
         weights = torch.where(bits[None].bool(), frac[:, None, :], 1 - frac[:, None, :]).prod(dim=-1)
         rows = table[p, offset + layout.corner_index(level, corners)]  # (N, C, F)
-        feature = feature + inside[:, p, None] * (weights[..., None] * rows).sum(dim=1)
+        feature = feature + inside[:, None] * (weights[..., None] * rows).sum(dim=1)
     return feature
 
 
@@ -36,7 +36,7 @@ def encode_grid_sample(table: torch.Tensor, coords: torch.Tensor, layout: HashGr
     """Same contract as :func:`mute_slam.encoding.reference.encode_reference`."""
     n_points, n_grids, dim = coords.shape
     # grid_sample blends towards zero just outside the grid; the contract is exactly zero there.
-    inside = ((coords >= 0) & (coords <= 1)).all(dim=-1).to(coords.dtype)  # (N, P)
+    inside = ((coords >= 0) & (coords <= 1)).flatten(1).all(dim=-1).to(coords.dtype)  # (N,)
     # grid_sample's last axis is (x, y[, z]) = (i, j[, k]), which matches the dense index i + R j + R^2 k.
     grid = (2 * coords - 1).permute(1, 0, 2).reshape(n_grids, *([1] * (dim - 1)), n_points, dim)
     levels = []
@@ -47,6 +47,6 @@ def encode_grid_sample(table: torch.Tensor, coords: torch.Tensor, layout: HashGr
         image = table[:, offset : offset + size].reshape(n_grids, *([res] * dim), layout.features)
         image = image.movedim(-1, 1)  # (P, F, R, R[, R])
         sampled = F.grid_sample(image, grid, mode="bilinear", padding_mode="zeros", align_corners=True)
-        sampled = sampled.reshape(n_grids, layout.features, n_points) * inside.t()[:, None, :]
+        sampled = sampled.reshape(n_grids, layout.features, n_points) * inside
         levels.append(sampled.sum(dim=0).t())
     return torch.cat(levels, dim=-1)

@@ -3,7 +3,8 @@
 //
 // Layout (shared with mute_slam/encoding/layout.py, which is the specification):
 //   table  (P, E, F) float32: level l occupies rows [offset[l], offset[l] + size[l]) of every sub-grid.
-//   coords (N, P, D) float32: normalised coordinates in [0, 1]; a point outside gets zeros and no gradient.
+//   coords (N, P, D) float32: normalised coordinates in [0, 1]; a point with any coordinate outside (on any
+//   sub-grid: for the tri-plane, a point outside the box) gets zeros and no gradient.
 //   level l has R = resolution[l] vertices per axis; x = u * (R - 1), cell = clamp(floor(x), 0, R - 2).
 //   dense levels (R^D <= size) index i + R j + R^2 k; hashed ones (i ^ j*2654435761 ^ k*805459861) mod size
 //   in uint32 arithmetic.
@@ -13,7 +14,8 @@
 //
 // Forward and the table gradient run level-major (one level's rows stay in cache); each (level, sub-grid)
 // job of the table gradient owns a disjoint slice of the gradient, so no atomics are needed. The point
-// gradient runs point-major: each thread owns its points, and the sums do not depend on the thread count.
+// gradient runs level-major inside chunks of points that each thread owns, so its sums do not depend on the
+// thread count.
 #include <torch/extension.h>
 #include <omp.h>
 #include <xmmintrin.h>
@@ -39,12 +41,11 @@ struct Level {
   bool hashed;
 };
 
-// Corner indices and weights of one point in one level. Returns false when the point is outside [0,1]^D.
+// Corner indices and weights of one point in one level; the point is inside [0,1]^D (see inside()).
 template <int D>
-inline bool corners(const float* u, const Level& lv, int64_t* index, float* weight, float* frac) {
+inline void corners(const float* u, const Level& lv, int64_t* index, float* weight, float* frac) {
   int64_t cell[D];
   for (int d = 0; d < D; ++d) {
-    if (!(u[d] >= 0.f && u[d] <= 1.f)) return false;
     const float x = u[d] * static_cast<float>(lv.resolution - 1);
     int64_t c = static_cast<int64_t>(x);  // x >= 0 here, so truncation is floor (and no libm call)
     c = std::min<int64_t>(std::max<int64_t>(c, 0), lv.resolution - 2);
@@ -68,6 +69,12 @@ inline bool corners(const float* u, const Level& lv, int64_t* index, float* weig
     index[k] = lv.hashed ? static_cast<int64_t>(hash % static_cast<uint32_t>(lv.size)) : dense;
     weight[k] = w;
   }
+}
+
+// Whether all P * D coordinates of a point are in [0, 1] (NaN is outside).
+inline bool inside(const float* u, int64_t PD) {
+  for (int64_t i = 0; i < PD; ++i)
+    if (!(u[i] >= 0.f && u[i] <= 1.f)) return false;
   return true;
 }
 
@@ -128,8 +135,9 @@ void forward_impl(const std::vector<const float*>& tables, const float* coords, 
         float weight[1 << D], frac[D];
         for (int64_t n = c * kChunk; n < end; ++n) {
           float acc[2][F] = {{0.f}};
-          for (int64_t p = 0; p < P; ++p) {
-            if (!corners<D>(coords + (n * P + p) * D, lv, index, weight, frac)) continue;
+          const bool in = inside(coords + n * P * D, P * D);
+          for (int64_t p = 0; in && p < P; ++p) {
+            corners<D>(coords + (n * P + p) * D, lv, index, weight, frac);
             for (int64_t g = 0; g < G; ++g) {
               const float* base = tables[g] + (p * E + lv.offset) * F;
               for (int k = 0; k < (1 << D); ++k) {
@@ -148,9 +156,9 @@ void forward_impl(const std::vector<const float*>& tables, const float* coords, 
   }
 }
 
-// The point gradient: chunks of points in parallel, every level, sub-grid and table of a point in one place,
-// so each thread writes only its own points (no per-thread buffers, and the sum order is fixed: the result
-// does not depend on the thread count) and a chunk's rows of grad_out stay in cache.
+// The point gradient: chunks of points in parallel, and inside a chunk level by level (one level's rows stay in
+// cache, as in the forward pass) into the chunk's own sums. Each thread writes only its own points and every
+// point sums its levels in order, so the result does not depend on the thread count.
 template <int D, int F>
 void coords_backward_impl(const std::vector<const float*>& grad_outs, const std::vector<const float*>& tables,
                           const float* coords, float* grad_coords, int64_t N, int64_t P, int64_t E,
@@ -160,17 +168,22 @@ void coords_backward_impl(const std::vector<const float*>& grad_outs, const std:
 #pragma omp parallel
   {
     flush_denormals();
+    std::vector<float> sums(kChunk * P * D);
+    std::vector<char> in(kChunk);
 #pragma omp for schedule(dynamic)
     for (int64_t c = 0; c < chunks; ++c) {
-      const int64_t end = std::min(N, (c + 1) * kChunk);
+      const int64_t start = c * kChunk, end = std::min(N, start + kChunk);
+      std::fill(sums.begin(), sums.end(), 0.f);
+      for (int64_t n = start; n < end; ++n) in[n - start] = inside(coords + n * P * D, P * D);
       int64_t index[1 << D];
       float weight[1 << D], frac[D];
-      for (int64_t n = c * kChunk; n < end; ++n) {
-        for (int64_t p = 0; p < P; ++p) {
-          float grad[D] = {0.f};
-          for (int64_t l = 0; l < L; ++l) {
-            const Level lv = levels[l];
-            if (!corners<D>(coords + (n * P + p) * D, lv, index, weight, frac)) continue;
+      for (int64_t l = 0; l < L; ++l) {
+        const Level lv = levels[l];
+        const float scale = static_cast<float>(lv.resolution - 1);
+        for (int64_t n = start; n < end; ++n) {
+          if (!in[n - start]) continue;
+          for (int64_t p = 0; p < P; ++p) {
+            corners<D>(coords + (n * P + p) * D, lv, index, weight, frac);
             float level_grad[D] = {0.f};
             for (int64_t g = 0; g < G; ++g) {
               const float* go = grad_outs[g] + n * L * F + l * F;
@@ -188,12 +201,12 @@ void coords_backward_impl(const std::vector<const float*>& grad_outs, const std:
                 }
               }
             }
-            const float scale = static_cast<float>(lv.resolution - 1);
-            for (int d = 0; d < D; ++d) grad[d] += scale * level_grad[d];
+            float* sum = sums.data() + ((n - start) * P + p) * D;
+            for (int d = 0; d < D; ++d) sum[d] += scale * level_grad[d];
           }
-          for (int d = 0; d < D; ++d) grad_coords[(n * P + p) * D + d] = grad[d];
         }
       }
+      std::copy(sums.begin(), sums.begin() + (end - start) * P * D, grad_coords + start * P * D);
     }
   }
 }
@@ -216,7 +229,8 @@ void table_backward_impl(const std::vector<const float*>& grad_levels, const flo
       int64_t index[1 << D];
       float weight[1 << D], frac[D];
       for (int64_t n = 0; n < N; ++n) {
-        if (!corners<D>(coords + (n * P + p) * D, lv, index, weight, frac)) continue;
+        if (!inside(coords + n * P * D, P * D)) continue;
+        corners<D>(coords + (n * P + p) * D, lv, index, weight, frac);
         for (int64_t g = 0; g < G; ++g) {
           if (!grad_tables[g]) continue;
           const float* go = grad_levels[g] + (l * N + n) * F;
@@ -228,6 +242,19 @@ void table_backward_impl(const std::vector<const float*>& grad_levels, const flo
         }
       }
     }
+  }
+}
+
+// The output gradient (N, L, F) copied level-major, (L, N, F), for the table pass: chunks of points in
+// parallel, each read once in order (torch's strided copy of the transpose runs on one thread).
+void level_major(const float* src, float* dst, int64_t N, int64_t L, int64_t F) {
+  const int64_t chunks = (N + kChunk - 1) / kChunk;
+#pragma omp parallel for schedule(static)
+  for (int64_t c = 0; c < chunks; ++c) {
+    const int64_t end = std::min(N, (c + 1) * kChunk);
+    for (int64_t n = c * kChunk; n < end; ++n)
+      for (int64_t l = 0; l < L; ++l)
+        for (int64_t f = 0; f < F; ++f) dst[(l * N + n) * F + f] = src[(n * L + l) * F + f];
   }
 }
 
@@ -286,14 +313,15 @@ std::vector<torch::Tensor> backward(std::vector<torch::Tensor> grad_outs, std::v
     results.push_back(need_tables[g] ? torch::zeros_like(tables[g]) : torch::Tensor());
     grad_table_ptrs.push_back(need_tables[g] ? results.back().data_ptr<float>() : nullptr);
     // Level-major copy of the output gradient for the table pass (one transpose instead of L * P strided reads).
-    grad_levels.push_back(need_tables[g] ? grad_outs[g].view({N, L, F}).transpose(0, 1).contiguous()
-                                         : torch::Tensor());
+    grad_levels.push_back(need_tables[g] ? torch::empty({L, N, F}, grad_outs[g].options()) : torch::Tensor());
     level_ptrs.push_back(need_tables[g] ? grad_levels.back().data_ptr<float>() : nullptr);
     any_table = any_table || need_tables[g];
   }
   torch::Tensor grad_coords = need_coords ? torch::empty_like(coords) : torch::Tensor();
   {
     pybind11::gil_scoped_release release;
+    for (size_t g = 0; g < tables.size(); ++g)
+      if (need_tables[g]) level_major(grad_ptrs[g], grad_levels[g].data_ptr<float>(), N, L, F);
     dispatch(D, F, [&](auto d, auto f) {
       constexpr int kD = decltype(d)::value, kF = decltype(f)::value;
       if (any_table)

@@ -25,12 +25,13 @@ def encode_reference(table: torch.Tensor, coords: torch.Tensor, layout: HashGrid
 
     Args:
         table: (P, E, F) table of P sub-grids (E = ``layout.n_rows``).
-        coords: (N, P, D) normalised coordinates in [0, 1]; points outside get zeros.
+        coords: (N, P, D) normalised coordinates in [0, 1]; a point with any coordinate outside (on any
+            sub-grid: for the tri-plane, a point outside the box) gets zeros.
 
     Returns:
         (N, L * F) features, level-major.
     """
-    inside = ((coords >= 0) & (coords <= 1)).all(dim=-1)  # (N, P)
+    inside = ((coords >= 0) & (coords <= 1)).flatten(1).all(dim=-1)  # (N,)
     levels = []
     for level, (res, offset) in enumerate(zip(layout.resolutions, layout.offsets)):
         feature = coords.new_zeros(coords.shape[0], layout.features)
@@ -42,6 +43,6 @@ def encode_reference(table: torch.Tensor, coords: torch.Tensor, layout: HashGrid
                 for d, bit in enumerate(bits):
                     weight = weight * (frac[:, d] if bit else 1 - frac[:, d])
                 rows = table[p, offset + layout.corner_index(level, corner)]
-                feature = feature + (weight * inside[:, p])[:, None] * rows
+                feature = feature + (weight * inside)[:, None] * rows
         levels.append(feature)
     return torch.cat(levels, dim=-1)

@@ -32,6 +32,9 @@ class TrackingConfig:
             ``benchmarks/frame_time.py`` (2 threads): synthetic room 40 frames 1.29 -> 1.08 s/frame, over
             200 frames ATE 1.73 -> 1.53 cm (one thread); TUM fr1/xyz 37 frames 2.78 -> 1.87 s/frame, ATE
             0.93 -> 0.99 cm; 6e-4 is faster still (TUM 1.60 s/frame) but 1.07 cm.
+        n_stratified: free-space samples per ray for tracking (N_g); None = the renderer's. Mapping keeps the
+            renderer's: the map must learn free space, while the pose gradient comes from the samples near
+            the surface (see the README's frame-time table).
         lost_factor: warn that tracking may be lost when a frame's loss exceeds this many times the median of
             the 20 frames before (0 = never; see :class:`mute_slam.loops.tracking_watch.TrackingWatch`).
     """
@@ -47,6 +50,7 @@ class TrackingConfig:
     constant_velocity: bool = True
     outlier_factor: float = 20.0
     stop_below: float = 3e-4
+    n_stratified: int | None = None
     lost_factor: float = 8.0
 
 

@@ -71,7 +71,7 @@ class TrackingLoop(Loop):
         pose = params_to_pose(self.q, self.t)
         origins, directions = pixel_rays(uv, frame.camera, pose)
         rgb, depth = frame.rgb[uv[:, 1], uv[:, 0]], frame.depth[uv[:, 1], uv[:, 0]]
-        with self.scene.deterministic_rendering():
+        with self.scene.deterministic_rendering(), self.scene.stratified_samples(self.config.n_stratified):
             loss = self.objective(self.scene, origins, directions, rgb, depth)
         if loss is None:
             return

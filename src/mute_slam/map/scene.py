@@ -10,6 +10,7 @@ import torch
 from torch import nn
 
 from mute_slam.components.base import Decoder, Encoder, Renderer
+from mute_slam.errors import DataError
 from mute_slam.map.multi_map import MultiMap
 from mute_slam.map.submap import EncoderFactory
 from mute_slam.structures import RenderOutput
@@ -81,6 +82,24 @@ class Scene(nn.Module):
             yield
         finally:
             self.renderer.train(was_training)
+
+    @contextlib.contextmanager
+    def stratified_samples(self, count: int | None):
+        """The renderer with ``count`` free-space samples per ray (None: as configured)."""
+        if count is None:
+            yield
+            return
+        if not hasattr(self.renderer, "n_stratified"):
+            raise DataError(f"tracking.n_stratified needs a renderer with n_stratified, "
+                            f"not {type(self.renderer).__name__}")
+        if count < 1:
+            raise DataError(f"tracking.n_stratified must be >= 1, got {count}")
+        configured = self.renderer.n_stratified
+        self.renderer.n_stratified = count
+        try:
+            yield
+        finally:
+            self.renderer.n_stratified = configured
 
     def tracking_view(self) -> Scene:
         """The scene for a tracker that runs beside the mapper: the hash tables are shared (large; the mapper's
