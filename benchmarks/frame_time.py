@@ -9,7 +9,7 @@ Run, e.g.::
 
     python benchmarks/frame_time.py                                  # demo config, synthetic room, 30 frames
     python benchmarks/frame_time.py --config configs/tum.yaml --root ../shared/data/tum_fr1_xyz_37
-    python benchmarks/frame_time.py --frames 60 --variants default no_early_stop
+    python benchmarks/frame_time.py --frames 60 --variants default no_early_stop --rounds 2
 
 The last line is ``seconds per frame: <x>`` of the first variant.
 """
@@ -134,6 +134,16 @@ def run(config: dict, variant: dict, profile: bool = False) -> dict:
     return result
 
 
+def median_times(runs: list[dict]) -> dict:
+    """The first run's result with each time replaced by its median over ``runs`` (the rest is deterministic
+    for a thread count: ATE, iterations, sub-maps)."""
+    result = dict(runs[0])
+    for key in ("s_per_frame", "median", "after_first", "wall"):
+        result[key] = statistics.median(r[key] for r in runs)
+    result["phases"] = {phase: statistics.median(r["phases"][phase] for r in runs) for phase in runs[0]["phases"]}
+    return result
+
+
 def op_shares(profiler) -> dict[str, float]:
     totals = {name: 0.0 for name, _ in CATEGORIES}
     totals["other (renderer, losses, ...)"] = 0.0
@@ -155,6 +165,9 @@ def main() -> None:
     parser.add_argument("--frames", type=int, default=30, help="frames to run (default 30)")
     parser.add_argument("--variants", nargs="+", default=list(VARIANTS), choices=list(VARIANTS))
     parser.add_argument("--threads", type=int, default=torch.get_num_threads())
+    parser.add_argument("--rounds", type=int, default=1,
+                        help="run the variants this many times in turn (A B A B ...) and report each one's median "
+                             "times: on a noisy machine one slow stretch then does not decide a comparison")
     parser.add_argument("--no-profile", action="store_true", help="skip the profiled pass")
     args = parser.parse_args()
     torch.set_num_threads(args.threads)
@@ -165,7 +178,11 @@ def main() -> None:
         data["root"] = args.root
     print(f"{args.config.name}, {args.frames} frames, {torch.get_num_threads()} threads")
     cpp_kernel.load()  # a first build (about 30 s) must not count as frame 0, as in fit's on_fit_start
-    results = {name: run(config, VARIANTS[name]) for name in args.variants}
+    rounds = [{name: run(config, VARIANTS[name]) for name in args.variants} for _ in range(max(1, args.rounds))]
+    results = {name: median_times([r[name] for r in rounds]) for name in args.variants}
+    if len(rounds) > 1:
+        print(f"times: median of {len(rounds)} rounds; s/frame per round: " + "; ".join(
+            f"{name} " + " ".join(f"{r[name]['s_per_frame']:.3f}" for r in rounds) for name in args.variants))
 
     names = list(results)
     width = max(18, *(len(n) + 2 for n in names))

@@ -21,11 +21,14 @@ trainer:
       init_args: {every: 10}
     - class_path: mute_slam.callbacks.TensorBoardMonitor
       init_args: {image_every: 10}
+# Tracking renders 16 free-space samples per ray instead of the renderer's 32 (mapping keeps 32): the pose
+# gradient comes from the samples near the surface. redkitchen 600-699 (benchmarks/frame_time.py, 2 threads):
+# ATE 1.40 -> 1.41 cm, tracking 0.331 -> 0.218 s/frame.
 model:
   renderer:
     class_path: mute_slam.components.TSDFRenderer
     init_args: {n_stratified: 32, n_surface: 12, truncation: 0.06, beta: 25.0}
-  tracking: {iters: 10, rays: 1000, border: 20}
+  tracking: {iters: 10, rays: 1000, border: 20, n_stratified: 16}
   mapping: {every: 5, iters: 10, rays: 2000, window: 20, first_iters: 100}
   bundle_adjustment: {enabled: true, every: 20, keyframes: 40, iters: 10, rays: 4000}
 submaps: {threshold: 0.25, expand: 1.5}

@@ -26,6 +26,9 @@ trainer:
       init_args: {every: 10}
     - class_path: mute_slam.callbacks.TensorBoardMonitor
       init_args: {image_every: 10}
+# Tracking renders 16 free-space samples per ray instead of the renderer's 32 (mapping keeps 32): the pose
+# gradient comes from the samples near the surface. Room, 200 frames, 2 seeds, one thread: ATE 1.46 +- 0.09 cm
+# with 32, 1.44 +- 0.00 with 16, 1.86 +- 0.32 with 8 (suites/tracking_samples.yaml); tracking 0.305 -> ~0.2 s/frame.
 model:
   encoder:
     class_path: mute_slam.components.TriPlaneHashEncoder
@@ -35,7 +38,7 @@ model:
     # beta starts at 25, not the reference code's 10: at CPU iteration budgets beta 10 leaves a 2 cm
     # rendered-depth bias (measured on the synthetic room) that tracking inherits.
     init_args: {n_stratified: 32, n_surface: 8, truncation: 0.06, beta: 25.0}
-  tracking: {iters: 10, rays: 1000}
+  tracking: {iters: 10, rays: 1000, n_stratified: 16}
   mapping: {every: 5, iters: 20, rays: 2000, window: 20, first_iters: 100, lr_pose: 2.0e-4}
   bundle_adjustment: {enabled: true, every: 20, keyframes: 40, iters: 10, rays: 4000}
 submaps: {threshold: 0.25, expand: 1.5}

@@ -22,11 +22,14 @@ trainer:
       init_args: {every: 10}
     - class_path: mute_slam.callbacks.TensorBoardMonitor
       init_args: {image_every: 10}
+# Tracking renders 16 free-space samples per ray instead of the renderer's 32 (mapping keeps 32): the pose
+# gradient comes from the samples near the surface. fr1/xyz sample, 2 seeds: ATE 1.26 +- 0.11 cm with 32,
+# 1.06 +- 0.15 with 16 (suites/tracking_samples.yaml); tracking 2.03 -> 1.14 s/frame (benchmarks/frame_time.py).
 model:
   renderer:
     class_path: mute_slam.components.TSDFRenderer
     init_args: {n_stratified: 32, n_surface: 8, truncation: 0.06, beta: 25.0}
-  tracking: {iters: 20, rays: 2000, border: 20, lr_translation: 0.01, lr_rotation: 0.002}
+  tracking: {iters: 20, rays: 2000, border: 20, lr_translation: 0.01, lr_rotation: 0.002, n_stratified: 16}
   mapping: {every: 5, iters: 20, rays: 2000, window: 20, first_iters: 100}
   bundle_adjustment: {enabled: true, every: 20, keyframes: 40, iters: 10, rays: 4000}
 submaps: {threshold: 0.25, expand: 3.0}
