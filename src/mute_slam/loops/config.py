@@ -34,7 +34,9 @@ class TrackingConfig:
             0.93 -> 0.99 cm; 6e-4 is faster still (TUM 1.60 s/frame) but 1.07 cm.
         n_stratified: free-space samples per ray for tracking (N_g); None = the renderer's. Mapping keeps the
             renderer's: the map must learn free space, while the pose gradient comes from the samples near
-            the surface (see the README's frame-time table).
+            the surface. Measured (``suites/tracking_samples.yaml``, two seeds): synthetic room 200 frames ATE
+            1.46 cm with 32, 1.44 with 16, 1.86 with 8; TUM fr1/xyz 1.26 / 1.06 / 1.21 cm; tracking time
+            falls about in proportion to the samples.
         lost_factor: warn that tracking may be lost when a frame's loss exceeds this many times the median of
             the 20 frames before (0 = never; see :class:`mute_slam.loops.tracking_watch.TrackingWatch`).
     """
