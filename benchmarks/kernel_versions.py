@@ -60,18 +60,12 @@ def main() -> None:
         *table_grads, coord_grad = module.backward(grads, tables, coords, *levels, [need_tables] * 2, True)
         return outs, table_grads, coord_grad
 
-    def old_step(need_tables: bool):
-        return step(old, need_tables)
-
-    def new_step(need_tables: bool):
-        return step(new, need_tables)
-
     print(f"threads {torch.get_num_threads()}, {coords.shape[0]} points, two tables of {tables[0].numel() / 1e6:.2f} M")
     print(f"{'case':<44} {args.rev + ' ms':>12} {'current ms':>12} {'speed-up':>9}")
     for label, need in (("tracking (point gradient)", False), ("mapping (table + point gradients)", True)):
-        before, after = time_ms(lambda: old_step(need), args.reps), time_ms(lambda: new_step(need), args.reps)
+        before, after = time_ms(lambda: step(old, need), args.reps), time_ms(lambda: step(new, need), args.reps)
         print(f"{label:<44} {before:>12.1f} {after:>12.1f} {before / after:>8.2f}x")
-    (o_out, o_tab, o_pts), (n_out, n_tab, n_pts) = old_step(True), new_step(True)
+    (o_out, o_tab, o_pts), (n_out, n_tab, n_pts) = step(old, True), step(new, True)
     same = all(torch.equal(a, b) for a, b in zip(o_out, n_out)) and all(torch.equal(a, b) for a, b in zip(o_tab, n_tab))
     print(f"features and table gradients identical: {same}; point gradient max relative difference "
           f"{float((o_pts - n_pts).abs().max() / o_pts.abs().max()):.1e}")

@@ -4,6 +4,8 @@ closes the first tracked frame's larger miss with its longer schedule."""
 
 from __future__ import annotations
 
+import sys
+
 import pytest
 import torch
 
@@ -105,23 +107,19 @@ def test_default_early_stop_trades_a_little_convergence_for_fewer_iterations():
     assert track_result(TrackingConfig(rays=500, stop_below=1e-9), offset)[1] == 10
 
 
-def test_fewer_free_space_samples_in_tracking_close_the_same_miss():
+def test_fewer_free_space_samples_in_tracking_close_the_same_miss(monkeypatch):
     # tracking.n_stratified renders the tracker's rays with fewer free-space samples (the pose gradient comes
     # from the samples near the surface); the renderer keeps its own count for mapping.
     offset = torch.tensor([0.004, -0.003, 0.003])
     full = track(TrackingConfig(**FULL), offset)
     scene_sizes = []
-    original = corner_field
 
-    def counting_field(x):
+    def counting_field(x, field=corner_field):
         scene_sizes.append(x.shape[0])
-        return original(x)
+        return field(x)
 
-    globals()["corner_field"] = counting_field
-    try:
-        few = track(TrackingConfig(**FULL, n_stratified=8), offset)
-    finally:
-        globals()["corner_field"] = original
+    monkeypatch.setattr(sys.modules[__name__], "corner_field", counting_field)
+    few = track(TrackingConfig(**FULL, n_stratified=8), offset)
     assert scene_sizes and all(n % (8 + 8) == 0 and n <= 500 * (8 + 8) for n in scene_sizes)  # 500 rays, 8 + 8
     assert few < 0.6 * offset.norm() and abs(few - full) < 1e-3, (few, full)
 
