@@ -11,7 +11,7 @@ from mute_slam.structures import Camera
 from mute_slam.synthetic.render import DEFAULT_CAMERA, render_frame
 from mute_slam.synthetic.scene import build_scene
 from mute_slam.synthetic.sensor import SensorModel
-from mute_slam.synthetic.trajectory import camera_path
+from mute_slam.synthetic.trajectory import camera_path, lap_frames
 
 CAMERA = DEFAULT_CAMERA.scaled(160, 120)
 
@@ -75,10 +75,12 @@ def test_cpp_and_torch_ray_casters_agree():
     assert torch.allclose(a.t, b.t, atol=1e-4) and torch.allclose(a.normal, b.normal, atol=1e-3)
 
 
+@pytest.mark.parametrize("path", ["default", "loop"])
 @pytest.mark.parametrize("name", ["room", "apartment"])
-def test_trajectory_is_smooth_and_stays_clear_of_objects(name):
+def test_trajectory_is_smooth_and_stays_clear_of_objects(name, path):
     scene = build_scene(name, seed=2)
-    poses = camera_path(scene, 400 if name == "room" else 650, seed=2)
+    frames = lap_frames(scene) if path == "loop" else 400 if name == "room" else 650
+    poses = camera_path(scene, frames, seed=2, path=path)
     positions = torch.tensor(poses[:, :3, 3], dtype=torch.float32)
     assert float(scene.sdf(positions).min()) > 0.25  # never inside (or touching) anything
     steps = np.linalg.norm(np.diff(poses[:, :3, 3], axis=0), axis=1)
@@ -94,6 +96,22 @@ def test_apartment_path_leaves_a_4m_box_around_its_start():
     poses = camera_path(build_scene("apartment", seed=0), 650, seed=0)
     offset = np.abs(poses[:, :3, 3] - poses[0, :3, 3]).max(axis=0)
     assert offset.max() > 4.0
+
+
+@pytest.mark.parametrize("name", ["room", "apartment"])
+def test_loop_path_crosses_itself_and_comes_back_to_its_start(name):
+    scene = build_scene(name, seed=1)
+    frames = lap_frames(scene)
+    poses = camera_path(scene, frames, seed=1, path="loop")
+    xy, forward = poses[:, :2, 3], poses[:, :3, 2]
+    assert np.linalg.norm(xy[-1] - xy[0]) < 0.1  # one step plus the hand's wobble
+    assert np.degrees(np.arccos(forward[-1] @ forward[0])) < 30  # and it looks the same way again
+    apart = np.abs(np.arange(frames)[:, None] - np.arange(frames)[None])
+    apart = np.minimum(apart, frames - apart)  # frames apart along the closed lap
+    close = np.linalg.norm(xy[:, None] - xy[None], axis=2) < 0.1
+    assert bool((close & (apart > frames // 4)).any())  # it crosses its own path far from the start
+    with pytest.raises(ValueError, match="unknown camera path 'spiral' for the room scene"):
+        camera_path(build_scene("room"), 10, path="spiral")
 
 
 def test_textures_have_gradients_at_several_scales():

@@ -32,19 +32,20 @@ class SyntheticDataModule(FrameDataModule):
         width, height: image size.
         seed: scene, trajectory and noise seed.
         noise: sensor model on or off.
+        path: ``default`` or ``loop`` (a tour that crosses itself and returns to its start).
         root: cache folder (default ``$MUTE_SLAM_CACHE/synthetic`` or ``~/.cache/mute_slam/synthetic``).
     """
 
     def __init__(self, scene: Literal["room", "apartment"] = "room", frames: int = 300, width: int = 640,
                  height: int = 480, seed: int = 0, noise: bool = True, root: str | None = None,
-                 **frame_options) -> None:
+                 path: Literal["default", "loop"] = "default", **frame_options) -> None:
         super().__init__(**frame_options)
         self.scene, self.frames, self.width, self.height = scene, frames, width, height
-        self.seed, self.noise, self.root = seed, noise, root
+        self.seed, self.noise, self.root, self.path = seed, noise, root, path
 
     def make_dataset(self) -> FrameDataset:
         return SyntheticDataset(self.scene, self.frames, self.width, self.height, self.seed, self.noise,
-                                self.root, **self.frame_options)
+                                self.root, self.path, **self.frame_options)
 
 
 class ReplicaDataModule(FrameDataModule):

@@ -37,6 +37,7 @@ class SyntheticDataset(ReplicaDataset):
         width, height: image size.
         seed: scene, trajectory and noise seed.
         noise: apply the RGB-D sensor model.
+        path: ``default`` or ``loop`` (a closed tour that crosses itself; see ``mute-slam synth --path``).
         root: where sequences are cached (default ``$MUTE_SLAM_CACHE/synthetic`` or
             ``~/.cache/mute_slam/synthetic``).
         stride, max_frames, resize, crop_edge: see :class:`FrameDataset`.
@@ -51,12 +52,13 @@ class SyntheticDataset(ReplicaDataset):
         seed: int = 0,
         noise: bool = True,
         root: str | Path | None = None,
+        path: Literal["default", "loop"] = "default",
         stride: int = 1,
         max_frames: int | None = None,
         resize: tuple[int, int] | None = None,
         crop_edge: int = 0,
     ) -> None:
-        self.spec = SequenceSpec(scene, frames, width, height, seed, noise)
+        self.spec = SequenceSpec(scene, frames, width, height, seed, noise, path)
         folder = Path(root or synthetic_cache_dir()) / self.spec.key()
         if not (folder / "sequence.json").is_file():
             _render_once(self.spec, folder)

@@ -6,8 +6,10 @@ import argparse
 import sys
 import time
 
+from mute_slam.errors import DataError
 from mute_slam.synthetic.scene import SCENES
 from mute_slam.synthetic.sequence import SequenceSpec, write_sequence
+from mute_slam.synthetic.trajectory import PATHS
 
 
 def parser() -> argparse.ArgumentParser:
@@ -19,6 +21,9 @@ def parser() -> argparse.ArgumentParser:
     )
     p.add_argument("--scene", choices=SCENES, default="room", help="scene to render (default: room)")
     p.add_argument("--out", required=True, help="output folder")
+    p.add_argument("--path", choices=PATHS, default="default",
+                   help="camera path: the scene's default one, or 'loop', a tour that crosses itself and returns "
+                   "to its start (a lap: room about 450 frames, apartment 1192)")
     p.add_argument("--frames", type=int, default=300, help="number of frames (default: 300)")
     p.add_argument("--width", type=int, default=640, help="image width (default: 640)")
     p.add_argument("--height", type=int, default=480, help="image height (default: 480)")
@@ -34,11 +39,11 @@ def main(argv: list[str] | None = None) -> int:
         if getattr(args, name) < 1:
             print(f"mute-slam synth: --{name} must be >= 1, got {getattr(args, name)}", file=sys.stderr)
             return 2
-    spec = SequenceSpec(args.scene, args.frames, args.width, args.height, args.seed, args.noise == "on")
+    spec = SequenceSpec(args.scene, args.frames, args.width, args.height, args.seed, args.noise == "on", args.path)
     start = time.perf_counter()
     try:
         out = write_sequence(spec, args.out, overwrite=args.overwrite)
-    except (FileExistsError, ValueError) as error:
+    except (FileExistsError, ValueError, DataError) as error:
         print(f"mute-slam synth: {error}", file=sys.stderr)
         return 2
     print(f"wrote {spec.frames} frames of '{spec.scene}' ({spec.width}x{spec.height}) to {out} "

@@ -37,6 +37,8 @@ class Scene:
         path: (K, 2) xy control points of the camera path.
         closed: whether the path is a loop.
         look: ``sweep`` turns steadily (a room seen from its middle); ``along`` looks along the path.
+        loop: (L, 2) xy control points of a closed tour that crosses itself and comes back to its start,
+            seen looking along it (test data for loop closure: ``mute-slam synth --path loop``).
     """
 
     name: str
@@ -47,6 +49,7 @@ class Scene:
     path: np.ndarray
     closed: bool
     look: Literal["sweep", "along"]
+    loop: np.ndarray | None = None
     extra: dict = field(default_factory=dict)
 
     @property
@@ -256,7 +259,7 @@ class _Builder:
                 self.cylinder([cx, cy], float(rng.uniform(0.15, 0.25)), [0.0, float(rng.uniform(0.5, 1.6))])
                 break
 
-    def build(self, name, path, closed, look, **extra) -> Scene:
+    def build(self, name, path, closed, look, loop, **extra) -> Scene:
         as_t = lambda rows: torch.tensor(rows, dtype=torch.float32).reshape(len(rows), -1)  # noqa: E731
         materials = [m for *_, m in self.boxes] + [m for *_, m in self.cylinders] + [m for *_, m in self.spheres]
         return Scene(
@@ -275,6 +278,7 @@ class _Builder:
             path=np.asarray(path, dtype=np.float64),
             closed=closed,
             look=look,
+            loop=np.asarray(loop, dtype=np.float64),
             extra=extra,
         )
 
@@ -293,7 +297,9 @@ def build_room(seed: int = 0) -> Scene:
     angles = np.linspace(0, 2 * np.pi, 9)[:-1]
     centre = np.array([width / 2, depth / 2])
     path = centre + np.stack([(width / 2 - 1.6) * np.cos(angles), (depth / 2 - 1.4) * np.sin(angles)], 1)
-    return b.build("room", path, closed=True, look="sweep", size=(width, depth))
+    t = np.linspace(0, 2 * np.pi, 13)[:-1]  # a figure eight about the middle, crossing there
+    loop = centre + np.stack([(width / 2 - 1.1) * np.sin(t), 1.6 * np.sin(t) * np.cos(t)], 1)
+    return b.build("room", path, closed=True, look="sweep", loop=loop, size=(width, depth))
 
 
 def build_apartment(seed: int = 0) -> Scene:
@@ -319,7 +325,12 @@ def build_apartment(seed: int = 0) -> Scene:
     b.furnish((4.5, 4.0), (9.5, 8.0), keep_clear=[door_bc])
     path = [(1.6, 1.6), (2.6, 2.3), (3.6, 2.0), (4.5, 2.0), (5.6, 2.0), (6.8, 1.7), (7.6, 2.5), (7.0, 4.0),
             (7.0, 5.3), (7.9, 6.4), (6.5, 6.9), (5.8, 5.8)]
-    return b.build("apartment", path, closed=False, look="along", size=(9.5, 8.0))
+    # A to C and back: a turn in C, back through both doorways on their other side, crossing the way out in
+    # A and B, and round to the start.
+    loop = [(1.6, 1.6), (2.6, 2.2), (3.6, 2.05), (4.5, 2.15), (5.6, 1.9), (6.8, 1.6), (7.6, 2.4), (7.2, 4.0),
+            (7.3, 5.3), (7.9, 6.4), (6.5, 6.9), (5.7, 6.0), (6.4, 5.0), (6.8, 4.0), (6.2, 2.9), (5.5, 2.2),
+            (4.5, 1.85), (3.5, 2.4), (2.4, 2.6), (1.3, 2.5)]
+    return b.build("apartment", path, closed=False, look="along", loop=loop, size=(9.5, 8.0))
 
 
 def build_scene(name: str, seed: int = 0) -> Scene:

@@ -32,6 +32,7 @@ class SequenceSpec:
         width, height: image size; intrinsics are the 640x480 default scaled to it.
         seed: scene layout, trajectory wobble and sensor noise.
         noise: apply the sensor model (depth noise and holes, colour noise).
+        path: the scene's ``default`` camera path or its ``loop`` tour (see :func:`camera_path`).
     """
 
     scene: str = "room"
@@ -40,19 +41,22 @@ class SequenceSpec:
     height: int = 480
     seed: int = 0
     noise: bool = True
+    path: str = "default"
 
     @property
     def camera(self) -> Camera:
         return DEFAULT_CAMERA.scaled(self.width, self.height)
 
     def key(self) -> str:
-        return f"{self.scene}-f{self.frames}-{self.width}x{self.height}-s{self.seed}-{'noisy' if self.noise else 'exact'}"
+        path = "" if self.path == "default" else f"-{self.path}"
+        return (f"{self.scene}{path}-f{self.frames}-{self.width}x{self.height}-s{self.seed}-"
+                f"{'noisy' if self.noise else 'exact'}")
 
 
 def render_sequence(spec: SequenceSpec):
     """Yield (index, rgb (H, W, 3), depth (H, W), pose (4, 4)) of every frame; also returns nothing else."""
     scene = build_scene(spec.scene, spec.seed)
-    poses = camera_path(scene, spec.frames, spec.seed)
+    poses = camera_path(scene, spec.frames, spec.seed, spec.path)
     sensor = SensorModel() if spec.noise else None
     for i, pose in enumerate(poses):
         generator = torch.Generator().manual_seed(spec.seed * 1_000_003 + i)
