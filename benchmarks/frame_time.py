@@ -43,9 +43,11 @@ VARIANTS: dict[str, dict] = {
     "early_stop_6e-4": {"tracking": {"stop_below": 6e-4}},
     "separate_lookups": {"_shared_lookup": False},
     "concurrent": {"concurrency": {"enabled": True}},
-    "stratified_16": {"renderer": {"init_args": {"n_stratified": 16}}},  # half the free-space samples
-    "tracking_stratified_16": {"tracking": {"n_stratified": 16}},  # half of them in tracking only
+    "tracking_stratified_32": {"tracking": {"n_stratified": 32}},  # free-space samples per ray in tracking
+    "tracking_stratified_16": {"tracking": {"n_stratified": 16}},
     "tracking_stratified_8": {"tracking": {"n_stratified": 8}},
+    "mapping_stratified_24": {"mapping": {"n_stratified": 24}},  # ... in mapping and BA
+    "mapping_stratified_16": {"mapping": {"n_stratified": 16}},
 }
 
 # Op categories of the profile, by op-name fragment (first match wins), self CPU time.

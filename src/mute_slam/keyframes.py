@@ -37,6 +37,12 @@ class Keyframe:
         pick = torch.randint(0, self.uv.shape[0], (count,), generator=generator)
         return self.uv[pick].long(), self.rgb[pick].float() / 255.0, self.depth[pick]
 
+    def points(self) -> torch.Tensor:
+        """(P, 3) the stored pixels' points in the keyframe's camera frame (metres)."""
+        c, uv = self.camera, self.uv.float()
+        return torch.stack([(uv[:, 0] - c.cx) / c.fx * self.depth, (uv[:, 1] - c.cy) / c.fy * self.depth,
+                            self.depth], dim=1)
+
     def state(self) -> dict:
         c = self.camera
         return {"index": self.index, "uv": self.uv, "rgb": self.rgb, "depth": self.depth,

@@ -56,6 +56,7 @@ def write_run_outputs(run_dir: str | Path, state: SLAMState, loop: SLAMLoop, gt_
         "seconds_per_frame": float(np.mean(seconds)) if seconds else None,
         "peak_rss_mb": peak_rss_mb(),
         "tracking_lost_frames": len(loop.tracking_watch.lost_frames),
+        "relocalised_frames": len(loop.relocaliser.relocalised),
     }
     known = state.trajectory.known().numpy()
     if known.sum() >= 3:

@@ -15,7 +15,8 @@ from mute_slam.components import (ColorDecoder, Decoder, DepthLoss, Encoder, Fre
 from mute_slam.data.datamodule import FrameDataModule
 from mute_slam.hooks import SLAMHooks
 from mute_slam.keyframing import Keyframing
-from mute_slam.loops import BundleAdjustmentConfig, ConcurrencyConfig, MappingConfig, SLAMLoop, TrackingConfig
+from mute_slam.loops import (BundleAdjustmentConfig, ConcurrencyConfig, MappingConfig, RelocalisationConfig, SLAMLoop,
+                             TrackingConfig)
 from mute_slam.map.allocation import SubmapAllocation
 from mute_slam.map.optimiser import MapOptimiser
 from mute_slam.map.scene import Scene
@@ -52,6 +53,7 @@ class MuteSLAM(L.LightningModule):
         mapping: mapping hyper-parameters.
         bundle_adjustment: global BA hyper-parameters.
         concurrency: tracking beside mapping on a worker thread (off: sequential, bit-reproducible).
+        relocalisation: place recognition and RGB-D registration against keyframes for lost frames.
         submaps: the sub-map allocation policy (the CLI's ``submaps:`` section).
         keyframes: the keyframing policy (the CLI's ``keyframes:`` section).
         seed: seed of the ray sampling.
@@ -69,6 +71,7 @@ class MuteSLAM(L.LightningModule):
         mapping: MappingConfig = MappingConfig(),
         bundle_adjustment: BundleAdjustmentConfig = BundleAdjustmentConfig(),
         concurrency: ConcurrencyConfig = ConcurrencyConfig(),
+        relocalisation: RelocalisationConfig = RelocalisationConfig(),
         submaps: SubmapAllocation | None = None,
         keyframes: Keyframing | None = None,
         seed: int = 0,
@@ -76,6 +79,8 @@ class MuteSLAM(L.LightningModule):
         super().__init__()
         self.automatic_optimization = False
         self.scene = Scene(encoder, tsdf_decoder, color_decoder, renderer if renderer is not None else TSDFRenderer())
+        self.scene.check_stratified_samples(tracking.n_stratified, "tracking.n_stratified")
+        self.scene.check_stratified_samples(mapping.n_stratified, "mapping.n_stratified")
         self.tracking_objective = Objective(tracking_losses or default_tracking_losses(), tracking.outlier_factor)
         self.mapping_objective = Objective(mapping_losses or default_mapping_losses())
         self.state = SLAMState(self.scene, generator=torch.Generator().manual_seed(seed),
@@ -83,7 +88,7 @@ class MuteSLAM(L.LightningModule):
         self.map_optimiser = MapOptimiser(self.scene, mapping.lr_decoder, mapping.lr_tables)
         self.slam_loop = SLAMLoop(tracking, mapping, bundle_adjustment, self.tracking_objective,
                                   self.mapping_objective, submaps or SubmapAllocation(), keyframes or Keyframing(),
-                                  concurrency)
+                                  concurrency, relocalisation)
         self.run_metrics: dict = {}  # metrics.json of the finished fit
 
     def step(self, frame: Frame, hooks: SLAMHooks | None = None) -> None:
@@ -148,6 +153,7 @@ class MuteSLAM(L.LightningModule):
         checkpoint["mute_slam"] = {
             "bounds": [s.bound.clone() for s in self.scene.multimap.submaps],
             "keyframes": self.state.keyframes.state_dict(),
+            "places": self.state.places.state_dict(),
             "trajectory": self.state.trajectory.state_dict(),
             "loop": self.slam_loop.state_dict(),
             "generator": self.state.generator.get_state(),
@@ -163,6 +169,7 @@ class MuteSLAM(L.LightningModule):
             self.scene.multimap.add_submap(bound)
             self.map_optimiser.add_submap(len(self.scene.multimap) - 1)
         self.state.keyframes.load_state_dict(state["keyframes"])
+        self.state.places.load_state_dict(state.get("places", {"places": []}))  # checkpoints before relocalisation
         self.state.trajectory.load_state_dict(state["trajectory"])
         self.slam_loop.load_state_dict(state["loop"])
         self.state.generator.set_state(state["generator"])

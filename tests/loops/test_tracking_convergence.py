@@ -124,11 +124,10 @@ def test_fewer_free_space_samples_in_tracking_close_the_same_miss(monkeypatch):
     assert few < 0.6 * offset.norm() and abs(few - full) < 1e-3, (few, full)
 
 
-def test_tracking_sample_count_is_restored_and_checked():
+def test_tracking_sample_count_is_restored_and_checked_at_start_up():
     scene = MuteSLAM(renderer=TSDFRenderer()).scene
     with scene.stratified_samples(8):
         assert scene.renderer.n_stratified == 8
     assert scene.renderer.n_stratified == 32
     with pytest.raises(DataError, match="tracking.n_stratified must be >= 1"):
-        with scene.stratified_samples(0):
-            pass
+        MuteSLAM(tracking=TrackingConfig(n_stratified=0))

@@ -47,6 +47,7 @@ def test_a_jump_of_half_a_metre_is_flagged(tmp_path):
     jumped about half a metre): that frame's loss stands out from the normal ones."""
     config = yaml.safe_load((REPO / "configs" / "synthetic.yaml").read_text())
     config["model"]["mapping"].update(first_iters=30, iters=5, rays=500)
+    config["model"]["relocalisation"] = {"enabled": False}  # the warning itself (tests/loops/test_relocalisation.py)
     model, _ = instantiate({key: config[key] for key in ("model", "submaps", "keyframes")})
     data = SyntheticDataset(scene="room", frames=200, width=80, height=60, seed=0, noise=True, root=tmp_path)
     with warnings.catch_warnings(record=True) as caught:

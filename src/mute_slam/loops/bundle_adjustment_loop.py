@@ -21,11 +21,12 @@ class BundleAdjustmentLoop(JointOptimisationLoop):
     Args:
         config: BA's budgets and cadence.
         lr_pose: learning rate of the keyframe poses (mapping's ``lr_pose``).
+        n_stratified: free-space samples per ray (mapping's ``n_stratified``).
     """
 
-    def __init__(self, config: BundleAdjustmentConfig, lr_pose: float) -> None:
+    def __init__(self, config: BundleAdjustmentConfig, lr_pose: float, n_stratified: int | None = None) -> None:
         super().__init__()
-        self.config, self.keyframe_lr_pose = config, lr_pose
+        self.config, self.keyframe_lr_pose, self.keyframe_n_stratified = config, lr_pose, n_stratified
 
     def due(self, frame_index: int, keyframes: int) -> bool:
         c = self.config
@@ -37,7 +38,7 @@ class BundleAdjustmentLoop(JointOptimisationLoop):
         window = sorted((keyframes[i] for i in pick), key=lambda k: k.index)
         self.before = {k.index: state.trajectory.pose(k.index).clone() for k in keyframes}
         self.configure(state, objective, optimiser, window, self.config.iters, self.config.rays, optimise_poses=True,
-                       lr_pose=self.keyframe_lr_pose)
+                       lr_pose=self.keyframe_lr_pose, n_stratified=self.keyframe_n_stratified)
 
     def on_run_end(self) -> PhaseResult:
         result = super().on_run_end()

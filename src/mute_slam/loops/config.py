@@ -75,6 +75,7 @@ class MappingConfig:
         optimise_poses: jointly refine the window's poses (the oldest window frame stays fixed).
         current_frame_share: fraction of the rays drawn from the current frame (the rest split over the
             keyframes); the paper leaves the split open, and an even split starves newly seen regions.
+        n_stratified: free-space samples per ray in mapping and global BA (N_g); None = the renderer's.
     """
 
     every: int = 5
@@ -88,6 +89,7 @@ class MappingConfig:
     lr_pose: float = 1e-3
     optimise_poses: bool = True
     current_frame_share: float = 0.5
+    n_stratified: int | None = None
 
 
 @dataclass
@@ -109,6 +111,25 @@ class BundleAdjustmentConfig:
     keyframes: int = 40
     iters: int = 10
     rays: int = 4000
+
+
+@dataclass
+class RelocalisationConfig:
+    """Relocalisation when tracking has lost the camera (beyond the paper): the keyframes whose thumbnail
+    looks most like the frame are verified by RGB-D registration, tracking is run again from each verified
+    pose, and the best is kept if its loss is back to normal (see :mod:`mute_slam.place`).
+
+    Args:
+        enabled: describe keyframes (ORB key points, a thumbnail) and relocalise lost frames.
+        candidates: keyframes verified per lost frame.
+        min_inliers: PnP inliers a verified candidate needs.
+        features: ORB key points per keyframe.
+    """
+
+    enabled: bool = True
+    candidates: int = 5
+    min_inliers: int = 25
+    features: int = 1000
 
 
 @dataclass

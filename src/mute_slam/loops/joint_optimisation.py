@@ -43,12 +43,14 @@ class JointOptimisationLoop(Loop):
 
     def configure(self, state: SLAMState, objective: Objective, optimiser: MapOptimiser,
                   window: list[FramePixels | Keyframe], iters: int, rays: int, optimise_poses: bool,
-                  lr_pose: float, lr_factor: float = 1.0, last_share: float | None = None) -> None:
+                  lr_pose: float, lr_factor: float = 1.0, last_share: float | None = None,
+                  n_stratified: int | None = None) -> None:
         """``last_share``: fraction of the rays drawn from the last window entry (the current frame);
-        None splits the rays evenly."""
+        None splits the rays evenly. ``n_stratified``: free-space samples per ray (None: the renderer's)."""
         self.state, self.objective, self.optimiser = state, objective, optimiser
         self.window, self.iters, self.rays, self.last_share = window, iters, rays, last_share
         self.optimise_poses, self.lr_pose, self.lr_factor = optimise_poses, lr_pose, lr_factor
+        self.n_stratified = n_stratified
 
     @property
     def done(self) -> bool:
@@ -79,8 +81,9 @@ class JointOptimisationLoop(Loop):
             uv, rgb, depth = source.sample(counts[k], self.state.generator)
             o, d = pixel_rays(uv, source.camera, self._window_pose(k))
             origins.append(o), directions.append(d), rgbs.append(rgb), depths.append(depth)
-        loss = self.objective(self.state.scene, torch.cat(origins), torch.cat(directions), torch.cat(rgbs),
-                              torch.cat(depths))
+        with self.state.scene.stratified_samples(self.n_stratified):
+            loss = self.objective(self.state.scene, torch.cat(origins), torch.cat(directions), torch.cat(rgbs),
+                                  torch.cat(depths))
         if loss is None:
             return
         self.losses.append(float(loss.detach()))

@@ -12,9 +12,12 @@ from mute_slam.geometry import constant_velocity
 from mute_slam.hooks import SLAMHooks
 from mute_slam.keyframing import Keyframing
 from mute_slam.loops.bundle_adjustment_loop import BundleAdjustmentLoop
-from mute_slam.loops.config import BundleAdjustmentConfig, ConcurrencyConfig, MappingConfig, TrackingConfig
+from mute_slam.hooks import TrackingResult
+from mute_slam.loops.config import (BundleAdjustmentConfig, ConcurrencyConfig, MappingConfig, RelocalisationConfig,
+                                    TrackingConfig)
 from mute_slam.loops.mapping_loop import MappingLoop
 from mute_slam.loops.mapping_worker import MappingWorker
+from mute_slam.loops.relocalisation import Relocaliser
 from mute_slam.loops.tracking_loop import TrackingLoop
 from mute_slam.loops.tracking_watch import TrackingWatch
 from mute_slam.map.allocation import SubmapAllocation
@@ -34,6 +37,7 @@ class SLAMLoop:
         for frame in sequence:                       # one Lightning batch
             pose = initial pose                       # GT/identity at frame 0, else constant velocity
             tracking:  for it in iters: render N_cam rays, step the pose     (skipped at frame 0)
+                       lost (loss >> recent median): track again from the poses of registered keyframes
             allocation (policy): add a sub-map if > P of the points are outside all sub-maps
             mapping:   if frame 0, every K frames, or a sub-map was created:
                            for it in iters: rays of frame + M co-visible keyframes, step map + poses
@@ -53,15 +57,20 @@ class SLAMLoop:
         allocation: when a sub-map is due and its box.
         keyframing: which frames become keyframes.
         concurrency: tracking beside mapping (off: the phases run in order).
+        relocalisation: place recognition on keyframes for frames tracking lost (off: keep the lost pose).
     """
 
     def __init__(self, tracking: TrackingConfig, mapping: MappingConfig, bundle_adjustment: BundleAdjustmentConfig,
                  tracking_objective: Objective, mapping_objective: Objective, allocation: SubmapAllocation,
-                 keyframing: Keyframing, concurrency: ConcurrencyConfig | None = None) -> None:
+                 keyframing: Keyframing, concurrency: ConcurrencyConfig | None = None,
+                 relocalisation: RelocalisationConfig | None = None) -> None:
         self.tracking = TrackingLoop(tracking)
         self.tracking_watch = TrackingWatch(tracking.lost_factor)
+        self.relocaliser = Relocaliser(relocalisation or RelocalisationConfig())
+        self.motion_reset = False  # the last pose came from relocalisation: no velocity to extrapolate
         self.mapping = MappingLoop(mapping)
-        self.bundle_adjustment = BundleAdjustmentLoop(bundle_adjustment, lr_pose=mapping.lr_pose)
+        self.bundle_adjustment = BundleAdjustmentLoop(bundle_adjustment, lr_pose=mapping.lr_pose,
+                                                     n_stratified=mapping.n_stratified)
         self.tracking_objective, self.mapping_objective = tracking_objective, mapping_objective
         self.allocation, self.keyframing = allocation, keyframing
         self.concurrency = concurrency or ConcurrencyConfig()
@@ -73,7 +82,7 @@ class SLAMLoop:
         previous = state.trajectory.last(2)
         if not previous:
             return frame.pose.clone() if frame.pose is not None else torch.eye(4)
-        if len(previous) == 1 or not self.tracking.config.constant_velocity:
+        if len(previous) == 1 or not self.tracking.config.constant_velocity or self.motion_reset:
             return previous[-1].clone()
         return constant_velocity(previous[1], previous[0])
 
@@ -124,11 +133,31 @@ class SLAMLoop:
             self.tracking.setup(scene, self.tracking_objective, frame, pose, generator,
                                 no_velocity=len(state.trajectory) == 1)
             tracked = self.tracking.run()
+            self.motion_reset = False
+            if self.tracking_watch.suspect(tracked):
+                tracked = self.relocalise(state, scene, generator, frame, tracked)
             self.tracking_watch.check(frame, tracked)
             pose = tracked.pose
         state.trajectory.record(frame, pose)
         if not first:
             hooks.on_tracking_end(frame, tracked)
+
+    def relocalise(self, state: SLAMState, scene: Scene, generator: torch.Generator, frame: Frame,
+                   lost: TrackingResult) -> TrackingResult:
+        """Track ``frame`` again from each verified keyframe pose, most inliers first, until one's loss is back
+        to normal; if none is, the lost result stands."""
+        for candidate in self.relocaliser.propose(state, frame):
+            self.tracking.setup(scene, self.tracking_objective, frame, candidate.pose, generator)
+            attempt = self.tracking.run()
+            if self.tracking_watch.suspect(attempt):
+                continue
+            warnings.warn(f"{frame.describe()}: tracking was lost; relocalised against keyframe "
+                          f"{candidate.keyframe} ({candidate.registration.inliers} inliers)", DataWarning, stacklevel=3)
+            self.relocaliser.relocalised.append(frame.index)
+            self.motion_reset = True
+            return TrackingResult(lost.losses + attempt.losses, lost.iterations + attempt.iterations,
+                                  lost.seconds + attempt.seconds, attempt.pose)
+        return lost
 
     def map_side(self, state: SLAMState, optimiser: MapOptimiser, frame: Frame, hooks: SLAMHooks) -> None:
         """Allocation, mapping, keyframing and BA for a tracked ``frame``."""
@@ -148,6 +177,7 @@ class SLAMLoop:
 
         if self.keyframing.due(frame.index, created or first, state.keyframes):
             state.keyframes.add(frame, self.keyframing.pixels, state.generator)
+            self.relocaliser.add_keyframe(state, frame)
             hooks.on_keyframe_added(frame.index)
 
         if self.bundle_adjustment.due(frame.index, len(state.keyframes)):
@@ -187,6 +217,8 @@ class SLAMLoop:
             "mapping": self.mapping.state_dict(),
             "bundle_adjustment": self.bundle_adjustment.state_dict(),
             "allocation": self.allocation.state_dict(),
+            "relocalisation": self.relocaliser.state_dict(),
+            "motion_reset": self.motion_reset,
         }
 
     def load_state_dict(self, state: dict) -> None:
@@ -196,3 +228,5 @@ class SLAMLoop:
         self.mapping.load_state_dict(state["mapping"])
         self.bundle_adjustment.load_state_dict(state["bundle_adjustment"])
         self.allocation.load_state_dict(state["allocation"])
+        self.relocaliser.load_state_dict(state.get("relocalisation", {"relocalised": []}))  # older checkpoints
+        self.motion_reset = state.get("motion_reset", False)

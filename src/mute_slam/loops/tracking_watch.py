@@ -31,13 +31,20 @@ class TrackingWatch:
         self.lost_frames: list[int] = []
         self.streak = 0  # suspect frames in a row
 
+    def _typical(self) -> float | None:
+        return statistics.median(self.recent) if len(self.recent) >= self.warmup else None
+
+    def suspect(self, result: TrackingResult) -> bool:
+        """Whether ``result`` would count as lost (judges without recording anything)."""
+        typical = self._typical()
+        return bool(self.factor and result.losses and typical is not None and min(result.losses) > self.factor * typical)
+
     def check(self, frame: Frame, result: TrackingResult) -> bool:
         """Judge ``frame``; returns whether it counts as lost."""
         if not self.factor or not result.losses:
             return False
-        loss = min(result.losses)
-        typical = statistics.median(self.recent) if len(self.recent) >= self.warmup else None
-        lost = typical is not None and loss > self.factor * typical
+        loss, typical = min(result.losses), self._typical()
+        lost = self.suspect(result)
         if lost and not self.streak:
             warnings.warn(f"{frame.describe()}: tracking loss {loss:.3g} is {loss / typical:.0f}x the recent median "
                           f"({typical:.3g}): the camera may have moved too fast and tracking may be lost; the pose "

@@ -83,17 +83,23 @@ class Scene(nn.Module):
         finally:
             self.renderer.train(was_training)
 
+    def check_stratified_samples(self, count: int | None, option: str) -> None:
+        """Fail at start-up, not at the first frame, on a sample count (the config ``option``) the renderer
+        cannot take (None: the renderer's own count)."""
+        if count is None:
+            return
+        if not hasattr(self.renderer, "n_stratified"):
+            raise DataError(f"{option} needs a renderer with n_stratified, not {type(self.renderer).__name__}")
+        if count < 1:
+            raise DataError(f"{option} must be >= 1, got {count}")
+
     @contextlib.contextmanager
     def stratified_samples(self, count: int | None):
-        """The renderer with ``count`` free-space samples per ray (None: as configured)."""
+        """The renderer with ``count`` free-space samples per ray (None: as configured; see
+        :meth:`check_stratified_samples`)."""
         if count is None:
             yield
             return
-        if not hasattr(self.renderer, "n_stratified"):
-            raise DataError(f"tracking.n_stratified needs a renderer with n_stratified, "
-                            f"not {type(self.renderer).__name__}")
-        if count < 1:
-            raise DataError(f"tracking.n_stratified must be >= 1, got {count}")
         configured = self.renderer.n_stratified
         self.renderer.n_stratified = count
         try:
