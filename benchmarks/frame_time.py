@@ -43,6 +43,7 @@ VARIANTS: dict[str, dict] = {
     "early_stop_6e-4": {"tracking": {"stop_below": 6e-4}},
     "separate_lookups": {"_shared_lookup": False},
     "concurrent": {"concurrency": {"enabled": True}},
+    "no_relocalisation": {"relocalisation": {"enabled": False}},  # no place features on keyframes
     "tracking_stratified_32": {"tracking": {"n_stratified": 32}},  # free-space samples per ray in tracking
     "tracking_stratified_16": {"tracking": {"n_stratified": 16}},
     "tracking_stratified_8": {"tracking": {"n_stratified": 8}},
