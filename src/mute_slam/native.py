@@ -8,6 +8,7 @@ get None and the reason, and fall back to pure PyTorch.
 
 from __future__ import annotations
 
+import fcntl
 import hashlib
 import os
 import sys
@@ -51,14 +52,21 @@ def load_extension(source: Path) -> ModuleType | None:
                 os.environ["PATH"] = bin_dir + os.pathsep + os.environ.get("PATH", "")
             build = cache_dir(source)
             build.mkdir(parents=True, exist_ok=True)
-            module = cpp_extension.load(
-                name=build_name(source),
-                sources=[str(source)],
-                extra_cflags=["-O3", "-march=native", "-fopenmp"],
-                extra_ldflags=["-fopenmp"],
-                build_directory=str(build),
-                verbose=False,
-            )
+            # torch takes a lock file in the build folder for every load; a process killed meanwhile (Ctrl-C
+            # while a run starts) leaves it behind and every later load waits on it forever. Processes take
+            # turns on this flock instead, which the OS releases when its holder dies, and the holder clears
+            # torch's lock: nobody else can be building there.
+            with open(build / ".mute_slam.lock", "w") as turn:
+                fcntl.flock(turn, fcntl.LOCK_EX)
+                (build / "lock").unlink(missing_ok=True)
+                module = cpp_extension.load(
+                    name=build_name(source),
+                    sources=[str(source)],
+                    extra_cflags=["-O3", "-march=native", "-fopenmp"],
+                    extra_ldflags=["-fopenmp"],
+                    build_directory=str(build),
+                    verbose=False,
+                )
         except Exception as error:  # noqa: BLE001 - any build failure means "use the fallback"
             lines = str(error).strip().splitlines()
             _failures[source] = f"{type(error).__name__}: {lines[-1] if lines else ''}"
