@@ -75,7 +75,9 @@ class MappingConfig:
         optimise_poses: jointly refine the window's poses (the oldest window frame stays fixed).
         current_frame_share: fraction of the rays drawn from the current frame (the rest split over the
             keyframes); the paper leaves the split open, and an even split starves newly seen regions.
-        n_stratified: free-space samples per ray in mapping and global BA (N_g); None = the renderer's.
+        n_stratified: free-space samples per ray in mapping and global BA (N_g); None = the renderer's. Fewer
+            are faster but cost accuracy (``suites/mapping_samples.yaml``, two seeds: room ATE 1.44 cm with
+            32, 1.93 with 24, 1.75 with 16; Depth L1 5.4 -> 6.0-6.1 cm), so the configs keep 32.
     """
 
     every: int = 5
