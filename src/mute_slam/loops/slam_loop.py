@@ -9,10 +9,9 @@ import torch
 
 from mute_slam.errors import DataError, DataWarning
 from mute_slam.geometry import constant_velocity
-from mute_slam.hooks import SLAMHooks
+from mute_slam.hooks import SLAMHooks, TrackingResult
 from mute_slam.keyframing import Keyframing
 from mute_slam.loops.bundle_adjustment_loop import BundleAdjustmentLoop
-from mute_slam.hooks import TrackingResult
 from mute_slam.loops.config import (BundleAdjustmentConfig, ConcurrencyConfig, MappingConfig, RelocalisationConfig,
                                     TrackingConfig)
 from mute_slam.loops.mapping_loop import MappingLoop
