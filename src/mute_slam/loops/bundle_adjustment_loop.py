@@ -22,11 +22,14 @@ class BundleAdjustmentLoop(JointOptimisationLoop):
         config: BA's budgets and cadence.
         lr_pose: learning rate of the keyframe poses (mapping's ``lr_pose``).
         n_stratified: free-space samples per ray (mapping's ``n_stratified``).
+        optimise_poses: refine the keyframe poses (off: the map only).
     """
 
-    def __init__(self, config: BundleAdjustmentConfig, lr_pose: float, n_stratified: int | None = None) -> None:
+    def __init__(self, config: BundleAdjustmentConfig, lr_pose: float, n_stratified: int | None = None,
+                 optimise_poses: bool = True) -> None:
         super().__init__()
         self.config, self.keyframe_lr_pose, self.keyframe_n_stratified = config, lr_pose, n_stratified
+        self.optimise_keyframe_poses = optimise_poses
 
     def due(self, frame_index: int, keyframes: int) -> bool:
         c = self.config
@@ -37,10 +40,12 @@ class BundleAdjustmentLoop(JointOptimisationLoop):
         pick = torch.randperm(len(keyframes), generator=state.generator)[: self.config.keyframes].tolist()
         window = sorted((keyframes[i] for i in pick), key=lambda k: k.index)
         self.before = {k.index: state.trajectory.pose(k.index).clone() for k in keyframes}
-        self.configure(state, objective, optimiser, window, self.config.iters, self.config.rays, optimise_poses=True,
+        self.configure(state, objective, optimiser, window, self.config.iters, self.config.rays,
+                       optimise_poses=self.optimise_keyframe_poses,
                        lr_pose=self.keyframe_lr_pose, n_stratified=self.keyframe_n_stratified)
 
     def on_run_end(self) -> PhaseResult:
         result = super().on_run_end()
-        self.state.trajectory.propagate_keyframe_corrections(self.before, self.state.keyframes.indices)
+        if self.optimise_keyframe_poses:
+            self.state.trajectory.propagate_keyframe_corrections(self.before, self.state.keyframes.indices)
         return result

@@ -39,6 +39,9 @@ class TrackingConfig:
             falls about in proportion to the samples.
         lost_factor: warn that tracking may be lost when a frame's loss exceeds this many times the median of
             the 20 frames before (0 = never; see :class:`mute_slam.loops.tracking_watch.TrackingWatch`).
+        ground_truth_poses: take every frame's ground-truth pose instead of tracking it, and keep poses fixed in
+            mapping and BA: the map's own error, without the trajectory's (the peers' "mapping with
+            ground-truth poses"; needs a data set with poses).
     """
 
     iters: int = 10
@@ -54,6 +57,7 @@ class TrackingConfig:
     stop_below: float = 3e-4
     n_stratified: int | None = None
     lost_factor: float = 8.0
+    ground_truth_poses: bool = False
 
 
 @dataclass

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import time
 import warnings
 
@@ -67,9 +68,12 @@ class SLAMLoop:
         self.tracking_watch = TrackingWatch(tracking.lost_factor)
         self.relocaliser = Relocaliser(relocalisation or RelocalisationConfig())
         self.motion_reset = False  # the last pose came from relocalisation: no velocity to extrapolate
+        if tracking.ground_truth_poses:
+            mapping = dataclasses.replace(mapping, optimise_poses=False)
         self.mapping = MappingLoop(mapping)
         self.bundle_adjustment = BundleAdjustmentLoop(bundle_adjustment, lr_pose=mapping.lr_pose,
-                                                     n_stratified=mapping.n_stratified)
+                                                     n_stratified=mapping.n_stratified,
+                                                     optimise_poses=not tracking.ground_truth_poses)
         self.tracking_objective, self.mapping_objective = tracking_objective, mapping_objective
         self.allocation, self.keyframing = allocation, keyframing
         self.concurrency = concurrency or ConcurrencyConfig()
@@ -126,6 +130,12 @@ class SLAMLoop:
               hooks: SLAMHooks) -> None:
         """The initial pose, tracking against ``scene`` (skipped at the first frame), the pose recorded."""
         first = len(state.trajectory) == 0
+        if self.tracking.config.ground_truth_poses:
+            if frame.pose is None or not bool(torch.isfinite(frame.pose).all()):
+                raise DataError(f"{frame.describe()} has no ground-truth pose; tracking.ground_truth_poses needs "
+                                "one for every frame")
+            state.trajectory.record(frame, frame.pose.clone())
+            return
         pose = self.initial_pose(state, frame)
         if not first:
             hooks.on_tracking_start(frame)
