@@ -79,3 +79,25 @@ def test_whole_cubes_needs_all_eight_corners():
     for corner in [(1, 1, 1), (2, 2, 2), (1, 2, 1), (2, 1, 2)]:
         assert not cubes[corner]  # every cube touching the unknown node
     assert cubes[0, 0, 0] and int(cubes.sum()) == 27 - 8
+
+
+def ghost_field(x: torch.Tensor):
+    """The wall at z = 2, but behind it (where no ray constrains the TSDF) the field rises back to positive,
+    as a decoder may: a second zero crossing at z = 2.08, facing away from the camera."""
+    tsdf, rgb = plane_field(x)
+    behind = x[:, 2] > 2.04
+    tsdf = torch.where(behind, ((x[:, 2] - 2.08) / TRUNCATION).clamp(-1, 1), tsdf)
+    return tsdf, rgb
+
+
+@pytest.mark.parametrize("ghosts", ["drop", "keep"])
+def test_a_ghost_surface_behind_the_wall_is_dropped(system, ghosts):
+    system.scene.field = ghost_field
+    mesh = extract_mesh(system, voxel=0.02, observed_radius=0.1, ghosts=ghosts).merged
+    z = mesh.vertices[:, 2]
+    on_wall = np.abs(z - WALL_Z) < 1e-3
+    assert on_wall.sum() > 1000
+    if ghosts == "drop":
+        assert on_wall.all()  # only the wall the camera saw
+    else:
+        assert (np.abs(z - 2.08) < 1e-3).sum() > 1000  # without the check, marching cubes meshes both

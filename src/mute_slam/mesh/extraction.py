@@ -15,7 +15,7 @@ import trimesh
 
 from mute_slam.errors import DataError
 from mute_slam.map.scene import Scene
-from mute_slam.mesh.observed import in_some_frustum, keyframe_points, observed_volume
+from mute_slam.mesh.observed import in_some_frustum, keyframe_points, observed_volume, viewers
 from mute_slam.state import SLAMState
 
 
@@ -56,8 +56,22 @@ def whole_cubes(known: torch.Tensor) -> torch.Tensor:
     return cubes
 
 
+def facing_faces(scene: Scene, verts: np.ndarray, faces: np.ndarray, keyframes, trajectory, step: float,
+                 chunk: int) -> np.ndarray:
+    """Faces whose vertices (two of three or all) have free space ``step`` metres toward some camera that saw
+    the surface there (the keyframes of the 8 nearest depth points). Behind an observed surface the TSDF is
+    unconstrained, and where the decoder lets it rise back to positive, marching cubes finds a second, ghost
+    surface facing away from the cameras: one step toward any of them from it lies inside the solid."""
+    points = torch.from_numpy(verts).float()
+    toward = viewers(points, keyframes, trajectory) - points[:, None]
+    ahead = points[:, None] + step * toward / toward.norm(dim=2, keepdim=True).clamp_min(1e-9)
+    tsdf = _query(scene, ahead.reshape(-1, 3), chunk, colour=False).cpu().reshape(len(points), -1)
+    free = (tsdf > 0).any(dim=1).numpy()
+    return faces[free[faces].sum(1) >= 2]
+
+
 def extract_mesh(state: SLAMState, voxel: float = 0.02, observed_radius: float | None = None,
-                 chunk: int = 65536) -> MapMesh:
+                 chunk: int = 65536, ghosts: str = "drop") -> MapMesh:
     """Mesh the zero level set of the state's TSDF where its keyframes observed the scene.
 
     Args:
@@ -66,10 +80,14 @@ def extract_mesh(state: SLAMState, voxel: float = 0.02, observed_radius: float |
             (default: half the renderer's truncation, at least 2 voxels); it must also lie in some keyframe's
             frustum.
         chunk: points per field query.
+        ghosts: ``drop`` the faces that face away from the camera that saw them (:func:`facing_faces`), or
+            ``keep`` them.
     """
     from skimage.measure import marching_cubes
 
     scene, keyframes, trajectory = state.scene, state.keyframes, state.trajectory
+    if ghosts not in ("drop", "keep"):
+        raise DataError(f"ghosts must be 'drop' or 'keep', got {ghosts!r}")
     if not len(scene.multimap):
         raise DataError("the map has no sub-map yet: nothing to mesh")
     was_training = scene.training
@@ -94,6 +112,12 @@ def extract_mesh(state: SLAMState, voxel: float = 0.02, observed_radius: float |
             return MapMesh(trimesh.Trimesh(), {})
         verts, faces, _, _ = marching_cubes(volume.numpy(), level=0.0, spacing=(voxel,) * 3, mask=mask.numpy())
         verts = verts + origin.numpy()
+        if ghosts == "drop":
+            faces = facing_faces(scene, verts, faces, keyframes, trajectory, voxel, chunk)
+            used = np.unique(faces)
+            verts, faces = verts[used], np.searchsorted(used, faces)
+            if not len(faces):
+                return MapMesh(trimesh.Trimesh(), {})
         colour = _query(scene, torch.from_numpy(verts).float(), chunk, colour=True).clamp(0, 1).cpu().numpy()
         rgba = np.concatenate([np.round(colour * 255), np.full((len(verts), 1), 255)], 1).astype(np.uint8)
         merged = trimesh.Trimesh(verts, faces, vertex_colors=rgba, process=False)
