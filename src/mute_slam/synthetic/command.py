@@ -6,7 +6,6 @@ import argparse
 import sys
 import time
 
-from mute_slam.errors import DataError
 from mute_slam.synthetic.scene import SCENES
 from mute_slam.synthetic.sequence import SequenceSpec, write_sequence
 from mute_slam.synthetic.trajectory import PATHS
@@ -43,7 +42,7 @@ def main(argv: list[str] | None = None) -> int:
     start = time.perf_counter()
     try:
         out = write_sequence(spec, args.out, overwrite=args.overwrite)
-    except (FileExistsError, ValueError, DataError) as error:
+    except (FileExistsError, ValueError) as error:
         print(f"mute-slam synth: {error}", file=sys.stderr)
         return 2
     print(f"wrote {spec.frames} frames of '{spec.scene}' ({spec.width}x{spec.height}) to {out} "
