@@ -21,22 +21,24 @@ class MeshCheckpoint(SLAMCallback):
         every: frames between meshes; 0 = only the final one.
         voxel: marching-cubes grid spacing in metres.
         per_submap: also write ``mesh/final_submap_K.ply`` for every sub-map at the end.
+        ghosts: ``keep`` or ``drop`` the faces behind observed surfaces (see :func:`mute_slam.mesh.extract_mesh`).
     """
 
-    def __init__(self, every: int = 0, voxel: float = 0.04, per_submap: bool = True) -> None:
+    def __init__(self, every: int = 0, voxel: float = 0.04, per_submap: bool = True, ghosts: str = "keep") -> None:
         if every < 0 or voxel <= 0:
             raise DataError(f"MeshCheckpoint needs every >= 0 and voxel > 0, got {every}, {voxel}")
-        self.every, self.voxel, self.per_submap = every, voxel, per_submap
+        if ghosts not in ("keep", "drop"):
+            raise DataError(f"MeshCheckpoint ghosts must be 'keep' or 'drop', got {ghosts!r}")
+        self.every, self.voxel, self.per_submap, self.ghosts = every, voxel, per_submap, ghosts
 
     @staticmethod
     def folder(trainer) -> Path | None:
         run = run_folder(trainer)
         return None if run is None else run / "mesh"
 
-    @staticmethod
-    def extract(trainer, pl_module, voxel: float, frame_index: int, final: bool):
+    def extract(self, trainer, pl_module, frame_index: int, final: bool):
         pl_module.slam_loop.synchronise()  # a mapping worker, if any, finishes first
-        mesh = extract_mesh(pl_module.state, voxel)
+        mesh = extract_mesh(pl_module.state, self.voxel, ghosts=self.ghosts)
         CallbackHooks(trainer, pl_module).on_mesh_extracted(mesh, frame_index, final)
         return mesh
 
@@ -51,7 +53,7 @@ class MeshCheckpoint(SLAMCallback):
         folder = self.folder(trainer)
         if folder is None or not self.every or (batch.index + 1) % self.every:
             return
-        write_mesh(self.extract(trainer, pl_module, self.voxel, batch.index, final=False).merged,
+        write_mesh(self.extract(trainer, pl_module, batch.index, final=False).merged,
                    folder / f"frame_{batch.index:05d}.ply")
 
     @override
@@ -59,7 +61,7 @@ class MeshCheckpoint(SLAMCallback):
         folder = self.folder(trainer)
         if folder is None or not len(pl_module.scene.multimap):
             return
-        mesh = self.extract(trainer, pl_module, self.voxel, len(pl_module.state.trajectory) - 1, final=True)
+        mesh = self.extract(trainer, pl_module, len(pl_module.state.trajectory) - 1, final=True)
         write_mesh(mesh.merged, folder / "final.ply")
         if self.per_submap:
             for k, part in mesh.submaps.items():

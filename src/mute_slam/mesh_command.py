@@ -28,8 +28,8 @@ def main(argv: list[str]) -> int:
     p.add_argument("--out", type=Path, required=True, help="PLY file to write")
     p.add_argument("--config", type=Path, help="the run's config.yaml (default: next to checkpoints/)")
     p.add_argument("--per-submap", action="store_true", help="also write OUT_submap_K.ply per sub-map")
-    p.add_argument("--ghosts", choices=("drop", "keep"), default="drop",
-                   help="faces facing away from the camera that saw them: drop (default) or keep")
+    p.add_argument("--ghosts", choices=("drop", "keep"), default="keep",
+                   help="faces facing away from the cameras that saw the surface: keep (default) or drop")
     args = p.parse_args(argv)
     mesh = extract_mesh(load_system(args.ckpt, args.config).state, args.voxel, ghosts=args.ghosts)
     write_mesh(mesh.merged, args.out)

@@ -71,7 +71,7 @@ def facing_faces(scene: Scene, verts: np.ndarray, faces: np.ndarray, keyframes, 
 
 
 def extract_mesh(state: SLAMState, voxel: float = 0.02, observed_radius: float | None = None,
-                 chunk: int = 65536, ghosts: str = "drop") -> MapMesh:
+                 chunk: int = 65536, ghosts: str = "keep") -> MapMesh:
     """Mesh the zero level set of the state's TSDF where its keyframes observed the scene.
 
     Args:
@@ -80,8 +80,10 @@ def extract_mesh(state: SLAMState, voxel: float = 0.02, observed_radius: float |
             (default: half the renderer's truncation, at least 2 voxels); it must also lie in some keyframe's
             frustum.
         chunk: points per field query.
-        ghosts: ``drop`` the faces that face away from the camera that saw them (:func:`facing_faces`), or
-            ``keep`` them.
+        ghosts: ``drop`` the faces that face away from the cameras that saw the surface (:func:`facing_faces`)
+            or ``keep`` them. Dropping is exact with exact poses (synthetic room, ground-truth poses: accuracy
+            1.53 -> 0.64 cm) but with tracked poses it also drops the rear copy of surfaces doubled by drift
+            (the demo: completion ratio < 5 cm 98.2 -> 91.4 %), so meshes keep them unless asked.
     """
     from skimage.measure import marching_cubes
 
