@@ -1,4 +1,4 @@
-"""``make demo``: MUTE-SLAM end to end on the embedded synthetic room (about 5 minutes on 2 cores)."""
+"""``make demo``: MUTE-SLAM end to end on the embedded synthetic room (about 4.5 minutes on 2 cores)."""
 
 from __future__ import annotations
 
