@@ -1,7 +1,9 @@
-"""Shared test helpers: where the real data samples live, and one skip helper for data needs."""
+"""Shared test helpers: where the real data samples live, one skip helper for data needs, and the Ctrl-C
+disposition of the subprocesses that tests interrupt."""
 
 from __future__ import annotations
 
+import signal
 from pathlib import Path
 
 import pytest
@@ -16,3 +18,9 @@ def require_data(name: str) -> Path:
     if not path.is_dir():
         pytest.skip(f"real data sample {name} not found at {path} (it comes with the shared/ folder)")
     return path
+
+
+def default_sigint() -> None:
+    """``preexec_fn`` of a subprocess a test sends Ctrl-C to: a shell that starts the test run in the background
+    (``make test &``) leaves SIGINT ignored, and children would inherit that."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)

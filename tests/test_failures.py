@@ -26,7 +26,7 @@ from mute_slam.cli import main
 from mute_slam.data import TUMDataset
 from mute_slam.runs import FAILED_MARKER, reserve_version
 from mute_slam.trajectory_io import read_tum
-from tests.conftest import REPO, require_data
+from tests.conftest import REPO, default_sigint, require_data
 
 TINY = ["--model.mapping.first_iters", "2", "--model.tracking.iters", "1", "--model.mapping.iters", "1",
         "--model.bundle_adjustment.enabled", "false"]
@@ -316,7 +316,8 @@ def _start_and_wait_for_a_checkpoint(tmp_path):
 """)
     process = subprocess.Popen([sys.executable, "-m", "mute_slam.cli", *fit_args("tum.yaml", root, tmp_path / "runs"),
                                 "--config", str(tmp_path / "ckpt.yaml")],
-                               cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+                               cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                               preexec_fn=default_sigint)
     checkpoint = tmp_path / "runs" / "tum" / "version_0" / "checkpoints" / "last.ckpt"
     deadline = time.time() + 300
     while not checkpoint.exists():
@@ -345,13 +346,18 @@ def test_ctrl_c_ends_the_run_after_the_frame_in_progress_with_every_output(tmp_p
 
 def test_a_second_ctrl_c_interrupts_at_once_and_still_saves_the_trajectory(tmp_path):
     import signal
-    import time
 
     process, checkpoint = _start_and_wait_for_a_checkpoint(tmp_path)
     process.send_signal(signal.SIGINT)
-    time.sleep(0.05)
+    # The second Ctrl-C once the first has been taken: two signals sent while the main thread is inside one
+    # long native call would reach Python's handler as one.
+    said = []
+    while not said or "stopping after this frame" not in said[-1]:
+        said.append(process.stderr.readline())
+        assert said[-1], "the run ended without taking the first Ctrl-C: " + "".join(said)[-2000:]
     process.send_signal(signal.SIGINT)
-    _, stderr = process.communicate(timeout=300)
+    _, rest = process.communicate(timeout=300)
+    stderr = "".join(said) + rest
     folder = checkpoint.parent.parent
     assert process.returncode == 130, stderr[-2000:]
     assert stderr.splitlines()[-1].startswith(f"mute-slam fit: error: interrupted; saved in {folder}: "

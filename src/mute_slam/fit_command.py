@@ -92,6 +92,8 @@ class FitSession:
         sequence; a second one interrupts at once."""
         if threading.current_thread() is not threading.main_thread() or not hasattr(datamodule, "request_stop"):
             return
+        if signal.getsignal(signal.SIGINT) is signal.SIG_IGN:
+            return  # started in the background by a shell (``&``): Ctrl-C is not meant for this process
         self._sigint = signal.getsignal(signal.SIGINT)
 
         def stop(signum, frame):

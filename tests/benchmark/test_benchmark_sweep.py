@@ -15,7 +15,7 @@ from pathlib import Path
 import psutil
 import pytest
 
-from conftest import REPO
+from conftest import REPO, default_sigint
 
 SMOKE = REPO / "suites" / "smoke.yaml"
 # Columns that depend only on the computation (single-thread runs are deterministic), not on timing.
@@ -141,7 +141,8 @@ def test_stopped_sweep_resumes_without_rerunning_finished_runs(tmp_path, how):
     out = tmp_path / "bench_killed"
     only = ["--only", "room/MUTE-SLAM", "--workers", "1"]  # seed 0, then seed 1
     command = [sys.executable, "-m", "mute_slam.cli", "benchmark", str(SMOKE), "--out", str(out), *only]
-    sweep = subprocess.Popen(command, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    sweep = subprocess.Popen(command, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True,
+                             preexec_fn=default_sigint)
 
     def second_run_has_a_checkpoint() -> bool:
         return bool(list(out.glob("runs/*/*/*/result.json"))) and any(
