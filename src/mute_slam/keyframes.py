@@ -11,6 +11,7 @@ from dataclasses import dataclass
 
 import torch
 
+from mute_slam.geometry import backproject
 from mute_slam.structures import Camera, Frame
 
 
@@ -39,9 +40,7 @@ class Keyframe:
 
     def points(self) -> torch.Tensor:
         """(P, 3) the stored pixels' points in the keyframe's camera frame (metres)."""
-        c, uv = self.camera, self.uv.float()
-        return torch.stack([(uv[:, 0] - c.cx) / c.fx * self.depth, (uv[:, 1] - c.cy) / c.fy * self.depth,
-                            self.depth], dim=1)
+        return backproject(self.uv, self.depth, self.camera, torch.eye(4))
 
     def state(self) -> dict:
         c = self.camera

@@ -56,14 +56,14 @@ def whole_cubes(known: torch.Tensor) -> torch.Tensor:
     return cubes
 
 
-def facing_faces(scene: Scene, verts: np.ndarray, faces: np.ndarray, keyframes, trajectory, step: float,
-                 chunk: int) -> np.ndarray:
+def facing_faces(scene: Scene, verts: np.ndarray, faces: np.ndarray, seen: torch.Tensor, keyframes, trajectory,
+                 step: float, chunk: int) -> np.ndarray:
     """Faces whose vertices (two of three or all) have free space ``step`` metres toward some camera that saw
     the surface there (the keyframes of the 8 nearest depth points). Behind an observed surface the TSDF is
     unconstrained, and where the decoder lets it rise back to positive, marching cubes finds a second, ghost
     surface facing away from the cameras: one step toward any of them from it lies inside the solid."""
     points = torch.from_numpy(verts).float()
-    toward = viewers(points, keyframes, trajectory) - points[:, None]
+    toward = viewers(points, seen, keyframes, trajectory) - points[:, None]
     ahead = points[:, None] + step * toward / toward.norm(dim=2, keepdim=True).clamp_min(1e-9)
     tsdf = _query(scene, ahead.reshape(-1, 3), chunk, colour=False).cpu().reshape(len(points), -1)
     free = (tsdf > 0).any(dim=1).numpy()
@@ -100,7 +100,8 @@ def extract_mesh(state: SLAMState, voxel: float = 0.02, observed_radius: float |
         # second, ghost zero crossing (measured on the synthetic room: 92 % of faces seen with the full
         # truncation, 96 % with half).
         radius = observed_radius or scene.renderer.truncation / 2
-        observed = observed_volume(keyframe_points(keyframes, trajectory), origin, voxel, shape, radius)
+        seen = keyframe_points(keyframes, trajectory)
+        observed = observed_volume(seen, origin, voxel, shape, radius)
         nodes = observed.nonzero()
         points = origin + voxel * nodes.float()
         inside = (scene.multimap.route(points) >= 0) & in_some_frustum(points, keyframes, trajectory)
@@ -115,7 +116,7 @@ def extract_mesh(state: SLAMState, voxel: float = 0.02, observed_radius: float |
         verts, faces, _, _ = marching_cubes(volume.numpy(), level=0.0, spacing=(voxel,) * 3, mask=mask.numpy())
         verts = verts + origin.numpy()
         if ghosts == "drop":
-            faces = facing_faces(scene, verts, faces, keyframes, trajectory, voxel, chunk)
+            faces = facing_faces(scene, verts, faces, seen, keyframes, trajectory, voxel, chunk)
             used = np.unique(faces)
             verts, faces = verts[used], np.searchsorted(used, faces)
             if not len(faces):

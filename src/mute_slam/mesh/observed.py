@@ -15,18 +15,18 @@ def keyframe_points(keyframes, trajectory) -> torch.Tensor:
     return torch.cat(points) if points else torch.zeros(0, 3)
 
 
-def viewers(points: torch.Tensor, keyframes, trajectory, count: int = 8) -> torch.Tensor:
-    """(N, count, 3) for each of ``points``, the camera centres of the keyframes whose stored depth points lie
-    nearest (``count`` of them): cameras that saw that part of the surface."""
+def viewers(points: torch.Tensor, seen: torch.Tensor, keyframes, trajectory, count: int = 8) -> torch.Tensor:
+    """(N, count, 3) for each of ``points``, the camera centres of the keyframes whose stored depth points
+    (``seen``, as :func:`keyframe_points` gives them) lie nearest (``count`` of them): cameras that saw that
+    part of the surface."""
     from scipy.spatial import cKDTree
 
     from mute_slam.runtime import ieee_denormals
 
     centres = torch.stack([trajectory.pose(kf.index)[:3, 3] for kf in keyframes])
     owner = torch.cat([torch.full((len(kf.depth),), k) for k, kf in enumerate(keyframes)])
-    seen = keyframe_points(keyframes, trajectory).numpy()
     with ieee_denormals():  # cKDTree crashes under flush-to-zero
-        nearest = cKDTree(seen).query(points.numpy(), k=min(count, len(seen)), workers=-1)[1]
+        nearest = cKDTree(seen.numpy()).query(points.numpy(), k=min(count, len(seen)), workers=-1)[1]
     return centres[owner[torch.from_numpy(nearest.reshape(len(points), -1))]]
 
 

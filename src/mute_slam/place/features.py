@@ -10,6 +10,7 @@ import cv2
 import numpy as np
 import torch
 
+from mute_slam.geometry import backproject
 from mute_slam.structures import Frame
 
 THUMBNAIL = (40, 30)  # width, height of the global descriptor
@@ -65,7 +66,6 @@ class PlaceDescriber:
         pixel = np.round(uv).astype(np.int64)
         z = frame.depth.numpy()[pixel[:, 1].clip(0, c.height - 1), pixel[:, 0].clip(0, c.width - 1)]
         keep = z > 0
-        uv, z, descriptors = uv[keep], z[keep], descriptors[keep]
-        points = np.stack([(uv[:, 0] - c.cx) / c.fx * z, (uv[:, 1] - c.cy) / c.fy * z, z], axis=1)
-        return PlaceFeatures(frame.index, thumbnail, torch.from_numpy(uv), torch.from_numpy(descriptors),
-                             torch.from_numpy(points.astype(np.float32)))
+        uv, z = torch.from_numpy(uv[keep]), torch.from_numpy(z[keep])
+        return PlaceFeatures(frame.index, thumbnail, uv, torch.from_numpy(descriptors[keep]),
+                             backproject(uv, z, c, torch.eye(4)))
