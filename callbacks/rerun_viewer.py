@@ -5,6 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
+from scipy.spatial.transform import Rotation
 from typing_extensions import override
 
 from mute_slam.callbacks.rendered_view import as_uint8, render_view
@@ -16,10 +17,36 @@ from mute_slam.run_outputs import run_folder
 VIEWER_PORT = 9876
 
 
+def submap_boxes(submaps):
+    """The sub-maps' boxes in the world, turned as loop closure left them."""
+    import rerun as rr
+
+    centres, halves, rotations = [], [], []
+    for submap in submaps:
+        lo, hi = submap.bound.double().numpy()
+        pose = submap.pose.double().numpy()
+        centres.append(pose[:3, :3] @ ((lo + hi) / 2) + pose[:3, 3])
+        halves.append((hi - lo) / 2)
+        rotations.append(Rotation.from_matrix(pose[:3, :3]).as_quat())  # x, y, z, w as Rerun reads it
+    empty = np.zeros((0, 3))
+    return rr.Boxes3D(centers=centres or empty, half_sizes=halves or empty, quaternions=rotations or np.zeros((0, 4)),
+                      labels=[f"sub-map {k}" for k in range(len(submaps))])
+
+
+def loop_edges(state):
+    """One segment per loop closure, between the two keyframes' estimated camera centres."""
+    import rerun as rr
+
+    segments = [[state.trajectory.pose(e.keyframe)[:3, 3].numpy(), state.trajectory.pose(e.match)[:3, 3].numpy()]
+                for e in state.loop_edges]
+    return rr.LineStrips3D(segments, colors=[[220, 40, 220]])
+
+
 class RerunViewer(SLAMCallback):
     """Streams, per frame (timeline ``frame``): the camera (``world/camera``: pose, pinhole frustum, its RGB and
     input depth), the map's rendering of the frame (``rendered/rgb``, ``rendered/depth``), the estimated and
-    ground-truth trajectories (``world/trajectory/*``), the sub-map boxes (``world/submaps``), and every
+    ground-truth trajectories (``world/trajectory/*``), the sub-map boxes (``world/submaps``), loop-closure
+    edges between the two keyframes (``world/loops``), and every
     ``mesh_every`` frames and at the end the mesh (``world/mesh``). World coordinates are the run's (OpenCV
     camera axes: x right, y down, z forward).
 
@@ -103,10 +130,8 @@ class RerunViewer(SLAMCallback):
         if known.any():
             rec.log("world/trajectory/ground_truth",
                     rr.LineStrips3D([ground_truth[known, :3, 3].numpy()], colors=[[60, 200, 60]]))
-        bounds = np.stack([s.bound.numpy() for s in state.scene.multimap.submaps]) if len(state.scene.multimap) \
-            else np.zeros((0, 2, 3))
-        rec.log("world/submaps", rr.Boxes3D(mins=bounds[:, 0], sizes=bounds[:, 1] - bounds[:, 0],
-                                            labels=[f"sub-map {k}" for k in range(len(bounds))]))
+        rec.log("world/submaps", submap_boxes(state.scene.multimap.submaps))
+        rec.log("world/loops", loop_edges(state))
         if self.mesh_every and (batch.index + 1) % self.mesh_every == 0 and len(state.scene.multimap):
             pl_module.slam_loop.synchronise()
             self._log_mesh(extract_mesh(state, self.mesh_voxel).merged)

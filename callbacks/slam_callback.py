@@ -8,7 +8,7 @@ from typing import TYPE_CHECKING, Any
 from lightning.pytorch import Callback
 from typing_extensions import override
 
-from mute_slam.hooks import PhaseResult, SLAMHooks, TrackingResult
+from mute_slam.hooks import LoopClosureResult, PhaseResult, SLAMHooks, TrackingResult
 from mute_slam.structures import Frame
 
 if TYPE_CHECKING:
@@ -46,6 +46,9 @@ class SLAMCallback(Callback):
 
     def on_keyframe_added(self, trainer: Any, pl_module: Any, frame_index: int) -> None:
         """A frame joined the keyframe store."""
+
+    def on_loop_closed(self, trainer: Any, pl_module: Any, frame: Frame, result: LoopClosureResult) -> None:
+        """A loop was closed at ``frame``: poses corrected, sub-maps moved, the map settled."""
 
     def on_mesh_extracted(self, trainer: Any, pl_module: Any, mesh: MapMesh, frame_index: int, final: bool) -> None:
         """:class:`MeshCheckpoint` extracted the map's mesh after ``frame_index`` (``final`` at the end)."""
@@ -100,6 +103,11 @@ class CallbackHooks(SLAMHooks):
     def on_keyframe_added(self, frame_index: int) -> None:
         for c in self.callbacks():
             c.on_keyframe_added(self.trainer, self.pl_module, frame_index)
+
+    @override
+    def on_loop_closed(self, frame: Frame, result: LoopClosureResult) -> None:
+        for c in self.callbacks():
+            c.on_loop_closed(self.trainer, self.pl_module, frame, result)
 
     def on_mesh_extracted(self, mesh: MapMesh, frame_index: int, final: bool) -> None:
         for c in self.callbacks():

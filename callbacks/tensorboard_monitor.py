@@ -14,7 +14,7 @@ from typing_extensions import override
 
 from mute_slam.callbacks.rendered_view import as_uint8, render_view
 from mute_slam.callbacks.slam_callback import SLAMCallback
-from mute_slam.hooks import PhaseResult, TrackingResult
+from mute_slam.hooks import LoopClosureResult, PhaseResult, TrackingResult
 from mute_slam.metrics import TooFewPairs
 from mute_slam.metrics.trajectory_report import trajectory_ate
 from mute_slam.trajectory import Trajectory
@@ -80,8 +80,9 @@ class TensorBoardMonitor(SLAMCallback):
     """Per frame: tracking loss (first, last, min over its iterations), iterations and seconds, the same for
     mapping and BA when they run, sub-map, keyframe and parameter counts, seconds per frame (in a realtime
     replay the frames dropped so far) and, with ground truth, the frame's translation error and the ATE so
-    far. Every ``image_every`` frames: the labelled panel of input, rendered and error images with colour
-    bars (``images/frame``), and the trajectory from above
+    far; per loop closure its gap, correction, inliers and seconds (``loop_closure/*``, and a line of text).
+    Every ``image_every`` frames: the labelled panel of input, rendered and error images with colour
+    bars (``images/frame``), and the trajectory from above with the loop edges in magenta
     (``images/trajectory``). At the end: the final mesh that :class:`MeshCheckpoint` extracted
     (TensorBoard mesh plugin, ``mesh/final``).
 
@@ -125,6 +126,21 @@ class TensorBoardMonitor(SLAMCallback):
         self._scalars(trainer, _phase_scalars("ba", result), frame.index)
 
     @override
+    def on_loop_closed(self, trainer, pl_module, frame, result: LoopClosureResult) -> None:
+        edge = result.edge
+        values = _phase_scalars("loop_closure", result)
+        values.update({"loop_closure/translation_gap_m": edge.translation_gap,
+                       "loop_closure/rotation_gap_deg": edge.rotation_gap, "loop_closure/inliers": float(edge.inliers),
+                       "loop_closure/max_correction_m": result.max_translation,
+                       "loop_closure/graph_seconds": result.graph_seconds})
+        self._scalars(trainer, values, frame.index)
+        writer = self.writer(trainer)
+        if writer is not None:
+            writer.add_text("loop_closure", f"frame {frame.index} -> keyframe {edge.match}: {edge.inliers} inliers, "
+                            f"gap {edge.translation_gap * 100:.1f} cm / {edge.rotation_gap:.2f} deg, sub-maps moved "
+                            f"{result.submaps_moved}, {result.seconds:.1f} s", global_step=frame.index)
+
+    @override
     def on_mesh_extracted(self, trainer, pl_module, mesh, frame_index: int, final: bool) -> None:
         writer = self.writer(trainer)
         if writer is None or not final or not len(mesh.merged.faces):
@@ -157,7 +173,7 @@ class TensorBoardMonitor(SLAMCallback):
         self._scalars(trainer, values, index)
         if self.image_every and index % self.image_every == 0:
             writer.add_image("images/frame", self.panel(state, batch), global_step=index, dataformats="HWC")
-            figure = self.trajectory_figure(state.trajectory)
+            figure = self.trajectory_figure(state)
             if figure is not None:
                 writer.add_figure("images/trajectory", figure, global_step=index)
 
@@ -165,7 +181,7 @@ class TensorBoardMonitor(SLAMCallback):
     def on_train_end(self, trainer, pl_module) -> None:
         writer = self.writer(trainer)
         trajectory = pl_module.state.trajectory
-        figure = None if writer is None else self.trajectory_figure(trajectory)
+        figure = None if writer is None else self.trajectory_figure(pl_module.state)
         if figure is not None:
             writer.add_figure("images/trajectory", figure, global_step=len(trajectory) - 1)
             writer.flush()
@@ -190,11 +206,13 @@ class TensorBoardMonitor(SLAMCallback):
         return np.concatenate([np.concatenate(top, 1), np.concatenate(bottom, 1)], 0)
 
     @staticmethod
-    def trajectory_figure(trajectory: Trajectory):
-        """Estimated (and ground-truth) camera positions from above, as a matplotlib figure."""
+    def trajectory_figure(state):
+        """Estimated (and ground-truth) camera positions from above, with the loop edges, as a matplotlib figure."""
         from mute_slam.metrics.plotting import trajectory_figure
 
-        indices, _, estimated, ground_truth = trajectory.arrays()
+        indices, _, estimated, ground_truth = state.trajectory.arrays()
         if len(indices) < 2:
             return None
-        return trajectory_figure(estimated[:, :3, 3].numpy(), ground_truth[:, :3, 3].numpy(), size=4.0)
+        loops = [(state.trajectory.pose(e.keyframe)[:3, 3].numpy(), state.trajectory.pose(e.match)[:3, 3].numpy())
+                 for e in state.loop_edges]
+        return trajectory_figure(estimated[:, :3, 3].numpy(), ground_truth[:, :3, 3].numpy(), size=4.0, loops=loops)

@@ -11,7 +11,7 @@ from dataclasses import dataclass
 
 import torch
 
-from mute_slam.structures import Frame
+from mute_slam.structures import Frame, LoopEdge
 
 
 @dataclass
@@ -36,6 +36,24 @@ class TrackingResult(PhaseResult):
     """
 
     pose: torch.Tensor
+
+
+@dataclass
+class LoopClosureResult(PhaseResult):
+    """A closed loop; ``losses``, ``iterations`` are the settling BA's, ``seconds`` the whole closure's.
+
+    Args:
+        edge: the loop that was closed.
+        max_translation, max_rotation: the largest correction of a keyframe pose (m, degrees).
+        submaps_moved: sub-maps that moved with their anchor keyframe.
+        graph_seconds: time spent in the pose graph.
+    """
+
+    edge: LoopEdge
+    max_translation: float
+    max_rotation: float
+    submaps_moved: list[int]
+    graph_seconds: float
 
 
 class SLAMHooks:
@@ -64,3 +82,6 @@ class SLAMHooks:
 
     def on_keyframe_added(self, frame_index: int) -> None:
         """A frame joined the keyframe store."""
+
+    def on_loop_closed(self, frame: Frame, result: LoopClosureResult) -> None:
+        """A loop was closed at ``frame``: poses corrected, sub-maps moved, the map settled."""

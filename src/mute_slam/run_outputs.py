@@ -57,6 +57,8 @@ def write_run_outputs(run_dir: str | Path, state: SLAMState, loop: SLAMLoop, gt_
         "peak_rss_mb": peak_rss_mb(),
         "tracking_lost_frames": len(loop.tracking_watch.lost_frames),
         "relocalised_frames": len(loop.relocaliser.relocalised),
+        "loop_edges": len(state.loop_edges),
+        "loop_closures": loop.loop_closer.closures,
     }
     known = state.trajectory.known().numpy()
     if known.sum() >= 3:

@@ -9,6 +9,7 @@ import torch
 from mute_slam.keyframes import KeyframeStore
 from mute_slam.map.scene import Scene
 from mute_slam.place import PlaceIndex
+from mute_slam.structures import LoopEdge
 from mute_slam.trajectory import Trajectory
 
 
@@ -18,7 +19,9 @@ class SLAMState:
         scene: the learned map (sub-maps, decoders, renderer); tracking reads it, mapping and BA write it.
         trajectory: estimated poses; tracking appends, mapping and BA refine.
         keyframes: the keyframe database; keyframing appends, mapping and BA sample it.
-        places: the keyframes' place features (relocalisation queries them; empty when it is off).
+        places: the keyframes' place features (relocalisation and loop closure query them; empty when both
+            are off).
+        loop_edges: verified loops between keyframes, in the order found (loop closure's pose graph).
         generator: the random stream of ray, pixel and keyframe sampling (checkpointed, so a resumed run
             draws what an uninterrupted one would).
         tracking_generator: tracking's own stream when it runs beside mapping (two threads must not share
@@ -29,5 +32,6 @@ class SLAMState:
     trajectory: Trajectory = field(default_factory=Trajectory)
     keyframes: KeyframeStore = field(default_factory=KeyframeStore)
     places: PlaceIndex = field(default_factory=PlaceIndex)
+    loop_edges: list[LoopEdge] = field(default_factory=list)
     generator: torch.Generator = field(default_factory=torch.Generator)
     tracking_generator: torch.Generator = field(default_factory=torch.Generator)

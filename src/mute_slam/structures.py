@@ -143,3 +143,32 @@ class Frame:
     def describe(self) -> str:
         """``frame 12 (path/to/depth.png)``, for messages."""
         return f"frame {self.index} ({self.source})" if self.source else f"frame {self.index}"
+
+
+@dataclass
+class LoopEdge:
+    """A verified loop: keyframe ``keyframe`` registered against the older keyframe ``match``.
+
+    Args:
+        keyframe, match: frame indices of the two keyframes.
+        measured: (4, 4) ``keyframe``'s camera in ``match``'s camera frame, from RGB-D registration.
+        inliers: PnP inliers of the registration.
+        icp_rmse: its point-to-plane residual in metres.
+        translation_gap, rotation_gap: how far (m, degrees) the estimated relative pose was from ``measured``
+            when the loop was found: the drift the loop reveals.
+    """
+
+    keyframe: int
+    match: int
+    measured: torch.Tensor
+    inliers: int
+    icp_rmse: float
+    translation_gap: float
+    rotation_gap: float
+
+    def state(self) -> dict:
+        return dict(vars(self))
+
+    @classmethod
+    def from_state(cls, state: dict) -> LoopEdge:
+        return cls(**state)

@@ -15,15 +15,15 @@ from mute_slam.components import (ColorDecoder, Decoder, DepthLoss, Encoder, Fre
 from mute_slam.data.datamodule import FrameDataModule
 from mute_slam.hooks import SLAMHooks
 from mute_slam.keyframing import Keyframing
-from mute_slam.loops import (BundleAdjustmentConfig, ConcurrencyConfig, MappingConfig, RelocalisationConfig, SLAMLoop,
-                             TrackingConfig)
+from mute_slam.loops import (BundleAdjustmentConfig, ConcurrencyConfig, LoopClosureConfig, MappingConfig,
+                             RelocalisationConfig, SLAMLoop, TrackingConfig)
 from mute_slam.map.allocation import SubmapAllocation
 from mute_slam.map.optimiser import MapOptimiser
 from mute_slam.map.scene import Scene
 from mute_slam.objective import Objective
 from mute_slam.run_outputs import run_folder, write_run_outputs
 from mute_slam.state import SLAMState
-from mute_slam.structures import Frame
+from mute_slam.structures import Frame, LoopEdge
 
 
 def default_tracking_losses() -> list[Loss]:
@@ -54,6 +54,8 @@ class MuteSLAM(L.LightningModule):
         bundle_adjustment: global BA hyper-parameters.
         concurrency: tracking beside mapping on a worker thread (off: sequential, bit-reproducible).
         relocalisation: place recognition and RGB-D registration against keyframes for lost frames.
+        loop_closure: loops between keyframes far apart in time, closed by a pose graph over keyframes that
+            moves the sub-maps rigidly with their anchor keyframes.
         submaps: the sub-map allocation policy (the CLI's ``submaps:`` section).
         keyframes: the keyframing policy (the CLI's ``keyframes:`` section).
         seed: seed of the ray sampling.
@@ -72,6 +74,7 @@ class MuteSLAM(L.LightningModule):
         bundle_adjustment: BundleAdjustmentConfig = BundleAdjustmentConfig(),
         concurrency: ConcurrencyConfig = ConcurrencyConfig(),
         relocalisation: RelocalisationConfig = RelocalisationConfig(),
+        loop_closure: LoopClosureConfig = LoopClosureConfig(),
         submaps: SubmapAllocation | None = None,
         keyframes: Keyframing | None = None,
         seed: int = 0,
@@ -88,7 +91,7 @@ class MuteSLAM(L.LightningModule):
         self.map_optimiser = MapOptimiser(self.scene, mapping.lr_decoder, mapping.lr_tables)
         self.slam_loop = SLAMLoop(tracking, mapping, bundle_adjustment, self.tracking_objective,
                                   self.mapping_objective, submaps or SubmapAllocation(), keyframes or Keyframing(),
-                                  concurrency, relocalisation)
+                                  concurrency, relocalisation, loop_closure)
         self.run_metrics: dict = {}  # metrics.json of the finished fit
 
     def step(self, frame: Frame, hooks: SLAMHooks | None = None) -> None:
@@ -154,6 +157,7 @@ class MuteSLAM(L.LightningModule):
             "bounds": [s.bound.clone() for s in self.scene.multimap.submaps],
             "keyframes": self.state.keyframes.state_dict(),
             "places": self.state.places.state_dict(),
+            "loop_edges": [e.state() for e in self.state.loop_edges],
             "trajectory": self.state.trajectory.state_dict(),
             "loop": self.slam_loop.state_dict(),
             "generator": self.state.generator.get_state(),
@@ -170,6 +174,7 @@ class MuteSLAM(L.LightningModule):
             self.map_optimiser.add_submap(len(self.scene.multimap) - 1)
         self.state.keyframes.load_state_dict(state["keyframes"])
         self.state.places.load_state_dict(state.get("places", {"places": []}))  # checkpoints before relocalisation
+        self.state.loop_edges = [LoopEdge.from_state(e) for e in state.get("loop_edges", [])]  # ... loop closure
         self.state.trajectory.load_state_dict(state["trajectory"])
         self.slam_loop.load_state_dict(state["loop"])
         self.state.generator.set_state(state["generator"])

@@ -23,6 +23,7 @@ def _run(data, enabled: bool):
     config = yaml.safe_load((REPO / "configs" / "synthetic.yaml").read_text())
     config["model"]["mapping"].update(first_iters=30, iters=5, rays=500)
     config["model"]["relocalisation"] = {"enabled": enabled}
+    config["model"]["loop_closure"] = {"enabled": enabled}  # off: no keyframe is described
     model, _ = instantiate({key: config[key] for key in ("model", "submaps", "keyframes")})
     errors = []
     with warnings.catch_warnings(record=True) as caught:

@@ -139,6 +139,44 @@ class RelocalisationConfig:
 
 
 @dataclass
+class LoopClosureConfig:
+    """Loop closure (beyond the paper): each new keyframe is registered against the older keyframes that look
+    like it; a verified loop whose relative pose disagrees with the estimate corrects the keyframe poses by a
+    pose graph, moves every sub-map rigidly with its anchor keyframe and settles the map with a short BA
+    (see :class:`mute_slam.loops.loop_closure.LoopCloser`). Needs the place features relocalisation keeps.
+
+    Args:
+        enabled: look for loops at every keyframe.
+        min_gap: frames at least between a keyframe and its loop match.
+        candidates: older keyframes verified per keyframe, most similar thumbnails first.
+        min_similarity: thumbnail correlation a candidate needs to be verified at all.
+        nearby: older keyframes nearest to the estimated pose verified as well (0: thumbnails only); on the
+            synthetic room's loop the thumbnails rank the true revisit (23 deg of heading apart) below fourth.
+        nearby_distance, nearby_angle: how near (m, degrees of viewing direction) such a keyframe must be.
+        min_inliers: PnP inliers a loop needs (stricter than relocalisation: a false loop bends the map).
+        max_icp_rmse: point-to-plane residual in metres a loop may keep after refinement.
+        close_above: translation gap in metres above which a loop is closed; smaller gaps only keep the edge
+            (its keyframes already agree).
+        max_translation_gap, max_rotation_gap: gaps (m, degrees) too large for drift: the match is rejected.
+        settle_iters: iterations of the map-only BA over all keyframes after a closure.
+    """
+
+    enabled: bool = True
+    min_gap: int = 100
+    candidates: int = 3
+    min_similarity: float = 0.3
+    nearby: int = 2
+    nearby_distance: float = 1.0
+    nearby_angle: float = 45.0
+    min_inliers: int = 50
+    max_icp_rmse: float = 0.02
+    close_above: float = 0.02
+    max_translation_gap: float = 0.5
+    max_rotation_gap: float = 20.0
+    settle_iters: int = 20
+
+
+@dataclass
 class ConcurrencyConfig:
     """Tracking beside mapping (paper: mapping runs in its own thread while tracking goes on).
 

@@ -27,9 +27,10 @@ class Relocaliser:
     ICP on the keyframe's stored depth pixels). Reads keyframes, places and poses; writes only ``places``.
     """
 
-    def __init__(self, config: RelocalisationConfig) -> None:
+    def __init__(self, config: RelocalisationConfig, keep_places: bool = False) -> None:
         self.config = config
-        self.describe = PlaceDescriber(config.features) if config.enabled else None
+        # Keyframes are described when relocalisation or (``keep_places``) loop closure needs their places.
+        self.describe = PlaceDescriber(config.features) if config.enabled or keep_places else None
         self.relocalised: list[int] = []  # frames whose pose came from relocalisation
 
     def add_keyframe(self, state: SLAMState, frame: Frame) -> None:
@@ -38,7 +39,7 @@ class Relocaliser:
 
     def propose(self, state: SLAMState, frame: Frame) -> list[Candidate]:
         """Verified candidate poses of ``frame``, most inliers first."""
-        if self.describe is None:
+        if not self.config.enabled:
             return []
         query = self.describe(frame)
         keyframes = {k.index: k for k in state.keyframes}

@@ -10,11 +10,12 @@ import torch
 
 from mute_slam.errors import DataError, DataWarning
 from mute_slam.geometry import constant_velocity
-from mute_slam.hooks import SLAMHooks, TrackingResult
+from mute_slam.hooks import LoopClosureResult, SLAMHooks, TrackingResult
 from mute_slam.keyframing import Keyframing
 from mute_slam.loops.bundle_adjustment_loop import BundleAdjustmentLoop
-from mute_slam.loops.config import (BundleAdjustmentConfig, ConcurrencyConfig, MappingConfig, RelocalisationConfig,
-                                    TrackingConfig)
+from mute_slam.loops.config import (BundleAdjustmentConfig, ConcurrencyConfig, LoopClosureConfig, MappingConfig,
+                                    RelocalisationConfig, TrackingConfig)
+from mute_slam.loops.loop_closure import LoopCloser
 from mute_slam.loops.mapping_loop import MappingLoop
 from mute_slam.loops.mapping_worker import MappingWorker
 from mute_slam.loops.relocalisation import Relocaliser
@@ -42,13 +43,17 @@ class SLAMLoop:
             mapping:   if frame 0, every K frames, or a sub-map was created:
                            for it in iters: rays of frame + M co-visible keyframes, step map + poses
             keyframing (policy): every K-th frame and sub-map-creating frames join the database
+                       loop closure: a verified loop to an old keyframe that disagrees with the estimate
+                           corrects poses (pose graph) and sub-maps (rigidly), then a short map-only BA
             bundle adjustment: every 20 frames once enough keyframes exist:
                            for it in iters: rays of G global keyframes, step map + keyframe poses
 
     Phase hooks ``on_<phase>_start/_end`` fire around each phase (the end hook with what the phase
-    produced); ``on_submap_added`` and ``on_keyframe_added`` fire when the loop has created one. With
-    concurrency on, the map side (allocation to BA) runs on a worker thread, its hooks fire there, in the
-    same order per frame; tracking waits when the worker is ``max_lag`` frames behind.
+    produced); ``on_submap_added`` and ``on_keyframe_added`` fire when the loop has created one,
+    ``on_loop_closed`` after a closure. With concurrency on, the map side (allocation to BA) runs on a worker
+    thread, its hooks fire there, in the same order per frame; tracking waits when the worker is ``max_lag``
+    frames behind; a loop found there is closed on the tracking thread before the next frame, once the
+    worker has caught up (nothing else moves the poses then).
 
     Args:
         tracking, mapping, bundle_adjustment: the phases' hyper-parameters.
@@ -58,15 +63,21 @@ class SLAMLoop:
         keyframing: which frames become keyframes.
         concurrency: tracking beside mapping (off: the phases run in order).
         relocalisation: place recognition on keyframes for frames tracking lost (off: keep the lost pose).
+        loop_closure: loops between keyframes far apart in time, closed by a pose graph (off: none).
     """
 
     def __init__(self, tracking: TrackingConfig, mapping: MappingConfig, bundle_adjustment: BundleAdjustmentConfig,
                  tracking_objective: Objective, mapping_objective: Objective, allocation: SubmapAllocation,
                  keyframing: Keyframing, concurrency: ConcurrencyConfig | None = None,
-                 relocalisation: RelocalisationConfig | None = None) -> None:
+                 relocalisation: RelocalisationConfig | None = None, loop_closure: LoopClosureConfig | None = None) -> None:
         self.tracking = TrackingLoop(tracking)
         self.tracking_watch = TrackingWatch(tracking.lost_factor)
-        self.relocaliser = Relocaliser(relocalisation or RelocalisationConfig())
+        loop_closure = loop_closure or LoopClosureConfig()
+        if tracking.ground_truth_poses:
+            loop_closure = dataclasses.replace(loop_closure, enabled=False)  # the poses are right already
+        self.loop_closer = LoopCloser(loop_closure)
+        self.relocaliser = Relocaliser(relocalisation or RelocalisationConfig(), keep_places=loop_closure.enabled)
+        self.pending_loop: tuple | None = None  # (state, optimiser, frame, edge, hooks) of a loop to close
         self.motion_reset = False  # the last pose came from relocalisation: no velocity to extrapolate
         if tracking.ground_truth_poses:
             mapping = dataclasses.replace(mapping, optimise_poses=False)
@@ -74,6 +85,10 @@ class SLAMLoop:
         self.bundle_adjustment = BundleAdjustmentLoop(bundle_adjustment, lr_pose=mapping.lr_pose,
                                                      n_stratified=mapping.n_stratified,
                                                      optimise_poses=not tracking.ground_truth_poses)
+        # After a loop closure: the map, not the poses, follows the corrected poses for a few iterations.
+        self.settle = BundleAdjustmentLoop(dataclasses.replace(bundle_adjustment, iters=loop_closure.settle_iters),
+                                           lr_pose=mapping.lr_pose, n_stratified=mapping.n_stratified,
+                                           optimise_poses=False)
         self.tracking_objective, self.mapping_objective = tracking_objective, mapping_objective
         self.allocation, self.keyframing = allocation, keyframing
         self.concurrency = concurrency or ConcurrencyConfig()
@@ -102,6 +117,7 @@ class SLAMLoop:
         self.frame_seconds.append(time.perf_counter() - start)
 
     def run_phases(self, state: SLAMState, optimiser: MapOptimiser, frame: Frame, hooks: SLAMHooks) -> None:
+        self.close_pending_loop()
         if not self.concurrency.enabled or len(state.trajectory) == 0:
             self.synchronise()
             self.track(state, state.scene, state.generator, frame, hooks)
@@ -174,7 +190,7 @@ class SLAMLoop:
         bound = self.allocation.new_bound(state.scene.multimap, frame, state.trajectory.pose(frame.index),
                                           state.generator)
         if bound is not None:
-            state.scene.multimap.add_submap(bound)
+            state.scene.multimap.add_submap(bound, anchor=frame.index)
             optimiser.add_submap(len(state.scene.multimap) - 1)
             hooks.on_submap_added(len(state.scene.multimap) - 1)
         created = bound is not None
@@ -188,11 +204,38 @@ class SLAMLoop:
             state.keyframes.add(frame, self.keyframing.pixels, state.generator)
             self.relocaliser.add_keyframe(state, frame)
             hooks.on_keyframe_added(frame.index)
+            edge = self.loop_closer.detect(state, frame)
+            if edge is not None:
+                state.loop_edges.append(edge)
+                if self.loop_closer.due(edge):
+                    self.pending_loop = (state, optimiser, frame, edge, hooks)
+                    if self.worker is None:  # the map side runs on this thread: nothing tracks meanwhile
+                        self.close_pending_loop()
 
         if self.bundle_adjustment.due(frame.index, len(state.keyframes)):
             hooks.on_bundle_adjustment_start(frame)
             self.bundle_adjustment.setup(state, self.mapping_objective, optimiser)
             hooks.on_bundle_adjustment_end(frame, self.bundle_adjustment.run())
+
+    def close_pending_loop(self) -> None:
+        """Close the loop found last (if any): pose graph, sub-maps moved, then the settling BA."""
+        if self.pending_loop is None:
+            return
+        self.synchronise()
+        state, optimiser, frame, edge, hooks = self.pending_loop
+        self.pending_loop = None
+        start = time.perf_counter()
+        max_translation, max_rotation, moved = self.loop_closer.close(state, state.loop_edges)
+        graph_seconds = time.perf_counter() - start
+        self.settle.setup(state, self.mapping_objective, optimiser)
+        settled = self.settle.run()
+        seconds = time.perf_counter() - start
+        self.loop_closer.record(frame, edge, seconds, graph_seconds, (max_translation, max_rotation))
+        warnings.warn(f"{frame.describe()}: loop closed against keyframe {edge.match} ({edge.inliers} inliers, "
+                      f"{edge.translation_gap * 100:.1f} cm / {edge.rotation_gap:.1f} deg of drift; {seconds:.1f} s)",
+                      DataWarning, stacklevel=2)
+        hooks.on_loop_closed(frame, LoopClosureResult(settled.losses, settled.iterations, seconds, edge,
+                                                      max_translation, max_rotation, moved, graph_seconds))
 
     def _worker(self, state: SLAMState, optimiser: MapOptimiser) -> MappingWorker:
         if self.worker is None:
@@ -213,6 +256,7 @@ class SLAMLoop:
         thread its cores back."""
         if self.worker is not None:
             self.worker.wait()
+            self.close_pending_loop()
             self.worker.close()
             self.worker = None
             torch.set_num_threads(self.threads_before)
@@ -227,6 +271,7 @@ class SLAMLoop:
             "bundle_adjustment": self.bundle_adjustment.state_dict(),
             "allocation": self.allocation.state_dict(),
             "relocalisation": self.relocaliser.state_dict(),
+            "loop_closure": self.loop_closer.state_dict(),
             "motion_reset": self.motion_reset,
         }
 
@@ -239,3 +284,4 @@ class SLAMLoop:
         self.allocation.load_state_dict(state["allocation"])
         self.relocaliser.load_state_dict(state.get("relocalisation", {"relocalised": []}))  # older checkpoints
         self.motion_reset = state.get("motion_reset", False)
+        self.loop_closer.load_state_dict(state.get("loop_closure", {"closures": []}))

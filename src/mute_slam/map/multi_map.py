@@ -33,9 +33,10 @@ class MultiMap(nn.Module):
             raise RuntimeError("the multi-map has no sub-map yet")
         return self.submaps[0].tsdf_encoder.out_dim
 
-    def add_submap(self, bound: torch.Tensor) -> SubMap:
-        """Create a sub-map for ``bound`` (2, 3) on this map's device and append it (it is the newest)."""
-        submap = SubMap(bound, self.encoder_factory)
+    def add_submap(self, bound: torch.Tensor, anchor: int = -1) -> SubMap:
+        """Create a sub-map for the world box ``bound`` (2, 3) on this map's device and append it (it is the
+        newest); ``anchor``: the frame that created it, whose keyframe pose it follows in loop closure."""
+        submap = SubMap(bound, self.encoder_factory, anchor)
         if len(self.submaps) and submap.tsdf_encoder.out_dim != self.feature_dim:
             raise ValueError("all sub-maps must produce features of the same length")
         device = next((b.device for b in self.buffers()), torch.device("cpu"))

@@ -28,8 +28,8 @@ class MapMesh:
 
 
 def _grid(scene: Scene, voxel: float):
-    bounds = torch.stack([s.bound for s in scene.multimap.submaps]).cpu()
-    low, high = bounds[:, 0].min(0).values, bounds[:, 1].max(0).values
+    corners = torch.cat([s.corners() for s in scene.multimap.submaps]).cpu()  # boxes a loop closure turned too
+    low, high = corners.min(0).values, corners.max(0).values
     shape = tuple(int(n) for n in torch.floor((high - low) / voxel).long() + 1)
     return low, shape
 

@@ -17,9 +17,11 @@ def top_view_axes(positions: np.ndarray) -> tuple[int, int]:
 
 
 def trajectory_figure(estimated: np.ndarray, ground_truth: np.ndarray | None = None,
-                      errors: np.ndarray | None = None, title: str | None = None, size: float = 5.0):
+                      errors: np.ndarray | None = None, title: str | None = None, size: float = 5.0,
+                      loops: list[tuple[np.ndarray, np.ndarray]] = ()):
     """A matplotlib figure of camera positions (N, 3) from above: ground truth as a grey line (rows that
-    are not finite left out), the estimate in blue, its points coloured by ``errors`` (m) when given."""
+    are not finite left out), the estimate in blue, its points coloured by ``errors`` (m) when given, and
+    ``loops`` (pairs of estimated positions joined by a loop edge) in magenta."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -32,6 +34,8 @@ def trajectory_figure(estimated: np.ndarray, ground_truth: np.ndarray | None = N
     if known.any():
         ax.plot(ground_truth[known, a], ground_truth[known, b], color="0.6", lw=1.5, label="ground truth")
     ax.plot(estimated[:, a], estimated[:, b], color="tab:blue", lw=0.8, alpha=0.6, label="estimated")
+    for n, (start, end) in enumerate(loops):
+        ax.plot([start[a], end[a]], [start[b], end[b]], color="m", lw=1.0, label="loop edges" if n == 0 else None)
     if errors is not None:
         points = ax.scatter(estimated[:, a], estimated[:, b], c=errors * 100, s=8, cmap="viridis", zorder=3)
         fig.colorbar(points, ax=ax, label="position error [cm]")
