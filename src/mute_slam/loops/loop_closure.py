@@ -99,7 +99,7 @@ class LoopCloser:
                   for e in edges if e.match in node and e.keyframe in node]
         corrected = pose_graph.optimise(poses, graph, fixed=0)
         largest = (0.0, 0.0)
-        for index, pose in zip(indices, corrected):
+        for index, pose in zip(indices[1:], corrected[1:]):  # the first keyframe is the fixed gauge
             new = torch.from_numpy(pose).float()
             gap = pose_gap(before[index], new)
             largest = (max(largest[0], gap[0]), max(largest[1], gap[1]))
@@ -112,9 +112,8 @@ class LoopCloser:
             if anchor < 0 or at < 0:
                 continue
             key = indices[at]
-            correction = state.trajectory.pose(key).double() @ torch.linalg.inv(before[key].double())
-            if not torch.equal(correction, torch.eye(4, dtype=torch.float64)):
-                submap.move(correction.float())
+            if not torch.equal(state.trajectory.pose(key), before[key]):
+                submap.move((state.trajectory.pose(key).double() @ torch.linalg.inv(before[key].double())).float())
                 moved.append(k)
         return largest[0], largest[1], moved
 
