@@ -43,7 +43,9 @@ VARIANTS: dict[str, dict] = {
     "early_stop_6e-4": {"tracking": {"stop_below": 6e-4}},
     "separate_lookups": {"_shared_lookup": False},
     "concurrent": {"concurrency": {"enabled": True}},
-    "no_relocalisation": {"relocalisation": {"enabled": False}},  # no place features on keyframes
+    "no_relocalisation": {"relocalisation": {"enabled": False}},  # no relocalisation (loop closure keeps features)
+    "no_loop_closure": {"loop_closure": {"enabled": False}},  # no loop search at keyframes
+    "no_places": {"relocalisation": {"enabled": False}, "loop_closure": {"enabled": False}},  # no place features
     "tracking_stratified_32": {"tracking": {"n_stratified": 32}},  # free-space samples per ray in tracking
     "tracking_stratified_16": {"tracking": {"n_stratified": 16}},
     "tracking_stratified_8": {"tracking": {"n_stratified": 8}},
@@ -67,7 +69,7 @@ class PhaseTimer(SLAMHooks):
     """Seconds of each phase, from the results the loop hands to the end hooks."""
 
     def __init__(self) -> None:
-        self.seconds = {"tracking": 0.0, "mapping": 0.0, "bundle adjustment": 0.0}
+        self.seconds = {"tracking": 0.0, "mapping": 0.0, "bundle adjustment": 0.0, "loop closure": 0.0}
 
     def on_tracking_end(self, frame, result: TrackingResult) -> None:
         self.seconds["tracking"] += result.seconds
@@ -77,6 +79,9 @@ class PhaseTimer(SLAMHooks):
 
     def on_bundle_adjustment_end(self, frame, result: PhaseResult) -> None:
         self.seconds["bundle adjustment"] += result.seconds
+
+    def on_loop_closed(self, frame, result: PhaseResult) -> None:
+        self.seconds["loop closure"] += result.seconds  # pose graph and settling BA; the loop search is in "rest"
 
 
 def merge(base: dict, overrides: dict) -> dict:
@@ -127,7 +132,7 @@ def run(config: dict, variant: dict, profile: bool = False) -> dict:
         ate = float("nan")
     frames = len(seconds)
     phases = {name: s / frames for name, s in timer.seconds.items()}
-    phases["allocation, keyframing, rest"] = sum(seconds) / frames - sum(phases.values())
+    phases["allocation, keyframing, place features, loop search, rest"] = sum(seconds) / frames - sum(phases.values())
     result = {"frames": frames, "s_per_frame": sum(seconds) / frames, "median": statistics.median(seconds),
               "after_first": statistics.mean(seconds[1:]) if frames > 1 else float("nan"),
               "wall": wall, "phases": phases, "ate_cm": ate * 100, "peak_mb": peak_memory_mb(),

@@ -156,7 +156,9 @@ def run_fit(argv: list[str]) -> int:
                 print(f"stopped by Ctrl-C after {metrics.get('frames', 0)} frames; outputs written as at the end")
             if "ate_rmse_m" in metrics:
                 print(f"ATE RMSE: {metrics['ate_rmse_m'] * 100:.2f} cm over {metrics['ate_pairs']} poses")
-            print(f"sub-maps: {metrics.get('submaps')}, seconds per frame: {metrics.get('seconds_per_frame') or 0:.2f}")
+            closures = len(metrics.get("loop_closures", []))
+            print(f"sub-maps: {metrics.get('submaps')}, loops closed: {closures}, "
+                  f"seconds per frame: {metrics.get('seconds_per_frame') or 0:.2f}")
             print(f"run folder: {self.trainer.log_dir}")
 
     quiet_lightning()

@@ -32,7 +32,7 @@ from mute_slam.trajectory import Trajectory
 
 CAMERA = DEFAULT_CAMERA.scaled(320, 240)
 LAP = 460
-KEYFRAMES = list(range(0, 456, 10))
+KEYFRAMES = [*range(0, 440, 10), 440, 445, 450, 455]  # every 5 at the revisit: loops need two in a row
 
 
 def _drift(index: int) -> torch.Tensor:
@@ -59,16 +59,15 @@ def closed():
         rgb, depth = render_frame(scene, truth[index], CAMERA, SensorModel(), torch.Generator().manual_seed(index))
         frame = Frame(index, rgb, depth, CAMERA, truth[index])
         state.trajectory.record(frame, _drift(index) @ truth[index])
-        between = Frame(index + 5, rgb, depth, CAMERA, truth[index + 5])  # a non-keyframe (its images unused)
-        state.trajectory.record(between, _drift(index + 5) @ truth[index + 5])
-        drifted.update({i: state.trajectory.pose(i).clone() for i in (index, index + 5)})
+        between = Frame(index + 2, rgb, depth, CAMERA, truth[index + 2])  # a non-keyframe (its images unused)
+        state.trajectory.record(between, _drift(index + 2) @ truth[index + 2])
+        drifted.update({i: state.trajectory.pose(i).clone() for i in (index, index + 2)})
         state.keyframes.add(frame, 8192, torch.Generator().manual_seed(index))
         state.places.add(describe(frame))
-        edge = closer.detect(state, frame)
-        if edge is not None:
-            state.loop_edges.append(edge)
-            if closer.due(edge):
-                closer.close(state, state.loop_edges)
+        edges = closer.detect(state, frame)
+        state.loop_edges.extend(edges)
+        if edges and closer.due(edges[-1]):
+            closer.close(state, state.loop_edges)
     return SimpleNamespace(state=state, truth=truth, drifted=drifted, closer=closer)
 
 
@@ -102,8 +101,8 @@ def test_frames_between_keyframes_and_submaps_follow_their_keyframe(closed):
     state = closed.state
     for key in (300, 450):
         correction = state.trajectory.pose(key).double() @ torch.linalg.inv(closed.drifted[key].double())
-        follower = correction @ closed.drifted[key + 5].double()
-        torch.testing.assert_close(state.trajectory.pose(key + 5).double(), follower, atol=1e-5, rtol=0)
+        follower = correction @ closed.drifted[key + 2].double()
+        torch.testing.assert_close(state.trajectory.pose(key + 2).double(), follower, atol=1e-5, rtol=0)
     first, second = state.scene.multimap.submaps
     assert not first.moved  # anchored to the fixed first keyframe
     correction = state.trajectory.pose(300).double() @ torch.linalg.inv(closed.drifted[300].double())
@@ -160,3 +159,34 @@ def test_the_slam_loop_closes_a_loop_settles_the_map_reports_and_checkpoints_it(
     assert (again.keyframe, again.match, again.inliers) == (6, 0, 80)
     torch.testing.assert_close(again.measured, measured)
     assert restored.slam_loop.loop_closer.closures == loop.loop_closer.closures
+
+
+def test_a_loop_is_confirmed_only_by_two_consecutive_keyframes_that_agree():
+    # Registrations biased by the data (7-Scenes: colour and depth unregistered) imply a different correction
+    # at every keyframe; a true revisit implies the same one twice in a row.
+    state = SimpleNamespace(trajectory=Trajectory(), keyframes=KeyframeStore(), loop_edges=[])
+    frames = {}
+    for index in range(0, 40, 5):
+        frames[index] = Frame(index, torch.zeros(4, 4, 3), torch.ones(4, 4), DEFAULT_CAMERA.scaled(4, 4))
+        state.trajectory.record(frames[index], torch.eye(4))
+        state.keyframes.keyframes.append(SimpleNamespace(index=index))
+    shifts = {20: 0.05, 25: 0.10, 30: 0.104, 35: 0.11}  # where each keyframe's registration puts it (x, m)
+    closer = LoopCloser(LoopClosureConfig())
+
+    def verify(state, frame):
+        if frame.index not in shifts:
+            return None
+        measured = torch.eye(4)
+        measured[0, 3] = shifts[frame.index]
+        return LoopEdge(frame.index, 0, measured, 80, 0.005, shifts[frame.index], 0.0)
+
+    closer.verify = verify
+    confirmed = {}
+    for index in sorted(frames):
+        edges = closer.detect(state, frames[index])
+        confirmed[index] = [e.keyframe for e in edges]
+        state.loop_edges.extend(edges)
+    assert confirmed[20] == [] and confirmed[25] == []  # 5 cm apart: neither is confirmed
+    assert confirmed[30] == [25, 30]  # 4 mm apart: both are
+    assert confirmed[35] == [35]  # 6 mm from 30's: confirmed, and 30's is not returned twice
+    assert [e.keyframe for e in state.loop_edges] == [25, 30, 35]

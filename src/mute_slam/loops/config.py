@@ -155,6 +155,12 @@ class LoopClosureConfig:
         nearby_distance, nearby_angle: how near (m, degrees of viewing direction) such a keyframe must be.
         min_inliers: PnP inliers a loop needs (stricter than relocalisation: a false loop bends the map).
         max_icp_rmse: point-to-plane residual in metres a loop may keep after refinement.
+        min_overlap: share of the keyframe's stored depth points the last ICP step must associate with the
+            frame's depth. On 7-Scenes redkitchen, views 50 degrees apart gave PnP 54-137 inliers but poses
+            10-23 cm off the ground truth, with 26-30 % overlap; right registrations had 57 % (synthetic room)
+            and 80 % or more (7-Scenes, 6-13 cm apart).
+        consistency, consistency_angle: how closely (m, degrees) the corrections of the estimate that two
+            consecutive keyframes' registrations imply must agree for their edges to be confirmed.
         close_above: translation gap in metres above which a loop is closed; smaller gaps only keep the edge
             (its keyframes already agree).
         max_translation_gap, max_rotation_gap: gaps (m, degrees) too large for drift: the match is rejected.
@@ -170,6 +176,9 @@ class LoopClosureConfig:
     nearby_angle: float = 45.0
     min_inliers: int = 50
     max_icp_rmse: float = 0.02
+    min_overlap: float = 0.4
+    consistency: float = 0.015
+    consistency_angle: float = 1.0
     close_above: float = 0.02
     max_translation_gap: float = 0.5
     max_rotation_gap: float = 20.0

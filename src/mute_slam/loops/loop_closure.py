@@ -28,7 +28,11 @@ class LoopCloser:
 
     Detection: the keyframes at least ``min_gap`` frames older whose thumbnails correlate best with the new
     keyframe's, and those whose estimated pose is nearest to its, are registered against it (ORB + PnP RANSAC + point-to-plane ICP, as in relocalisation); a
-    registration with enough inliers, a small ICP residual and a plausible gap to the estimate is a loop edge.
+    registration with enough inliers, a small ICP residual, enough of the keyframe's depth points associated in
+    the last ICP step (its overlap) and a plausible gap to the estimate is a candidate edge. It is confirmed
+    when the keyframe before had one too and both imply the same correction of the estimate (within
+    ``consistency``): a registration biased by the data (7-Scenes' unregistered colour and depth) is not
+    consistent from one keyframe to the next, a true revisit is.
 
     Closing: a pose graph over all keyframes (odometry edges between consecutive keyframes from their current
     estimates, every loop edge found so far; the first keyframe fixed) gives corrected keyframe poses; every
@@ -40,9 +44,40 @@ class LoopCloser:
     def __init__(self, config: LoopClosureConfig) -> None:
         self.config = config
         self.closures: list[dict] = []  # one record per closed loop (metrics.json)
+        # The last keyframe's verified edge and the correction of the estimate it implies.
+        self.candidate: tuple[LoopEdge, torch.Tensor] | None = None
 
-    def detect(self, state: SLAMState, frame: Frame) -> LoopEdge | None:
-        """The loop edge of keyframe ``frame`` (just described into ``state.places``), or None."""
+    def detect(self, state: SLAMState, frame: Frame) -> list[LoopEdge]:
+        """The loop edges keyframe ``frame`` (just described into ``state.places``) confirms: none; its own
+        when it agrees with the previous keyframe's; and the previous keyframe's first when that one was not
+        confirmed yet."""
+        edge = self.verify(state, frame)
+        previous, self.candidate = self.candidate, None
+        if edge is None:
+            return []
+        correction = self.implied_correction(state, edge)
+        self.candidate = (edge, correction)
+        if previous is None or previous[0].keyframe != self.keyframe_before(state, frame.index):
+            return []
+        translation, rotation = pose_gap(previous[1], correction)
+        if translation > self.config.consistency or rotation > self.config.consistency_angle:
+            return []
+        confirmed = any(e is previous[0] for e in state.loop_edges)
+        return [edge] if confirmed else [previous[0], edge]
+
+    @staticmethod
+    def keyframe_before(state: SLAMState, index: int) -> int | None:
+        earlier = [k for k in state.keyframes.indices if k < index]
+        return earlier[-1] if earlier else None
+
+    @staticmethod
+    def implied_correction(state: SLAMState, edge: LoopEdge) -> torch.Tensor:
+        """The world-frame correction that would put the keyframe where the loop says it is."""
+        where = state.trajectory.pose(edge.match).double() @ edge.measured.double()
+        return where @ torch.linalg.inv(state.trajectory.pose(edge.keyframe).double())
+
+    def verify(self, state: SLAMState, frame: Frame) -> LoopEdge | None:
+        """The best verified registration of keyframe ``frame`` against an old keyframe, or None."""
         c = self.config
         if not c.enabled or not len(state.places) or state.places.places[-1].index != frame.index:
             return None
@@ -56,8 +91,10 @@ class LoopCloser:
         for place in similar + [p for p in self.nearby(state, pose, before) if p not in similar]:
             if place.index not in keyframes:
                 continue
-            registration = register(query, frame, place, keyframes[place.index].points(), c.min_inliers)
-            if registration is None or not registration.icp_rmse <= c.max_icp_rmse:
+            points = keyframes[place.index].points()
+            registration = register(query, frame, place, points, c.min_inliers)
+            if (registration is None or not registration.icp_rmse <= c.max_icp_rmse
+                    or registration.icp_points < c.min_overlap * len(points)):
                 continue
             estimated = torch.linalg.inv(state.trajectory.pose(place.index)) @ pose
             translation_gap, rotation_gap = pose_gap(registration.pose, estimated)

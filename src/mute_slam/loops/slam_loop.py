@@ -204,13 +204,12 @@ class SLAMLoop:
             state.keyframes.add(frame, self.keyframing.pixels, state.generator)
             self.relocaliser.add_keyframe(state, frame)
             hooks.on_keyframe_added(frame.index)
-            edge = self.loop_closer.detect(state, frame)
-            if edge is not None:
-                state.loop_edges.append(edge)
-                if self.loop_closer.due(edge):
-                    self.pending_loop = (state, optimiser, frame, edge, hooks)
-                    if self.worker is None:  # the map side runs on this thread: nothing tracks meanwhile
-                        self.close_pending_loop()
+            edges = self.loop_closer.detect(state, frame)
+            state.loop_edges.extend(edges)
+            if edges and self.loop_closer.due(edges[-1]):
+                self.pending_loop = (state, optimiser, frame, edges[-1], hooks)
+                if self.worker is None:  # the map side runs on this thread: nothing tracks meanwhile
+                    self.close_pending_loop()
 
         if self.bundle_adjustment.due(frame.index, len(state.keyframes)):
             hooks.on_bundle_adjustment_start(frame)
