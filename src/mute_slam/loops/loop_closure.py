@@ -62,7 +62,7 @@ class LoopCloser:
         translation, rotation = pose_gap(previous[1], correction)
         if translation > self.config.consistency or rotation > self.config.consistency_angle:
             return []
-        confirmed = any(e is previous[0] for e in state.loop_edges)
+        confirmed = any(e.keyframe == previous[0].keyframe for e in state.loop_edges)  # one edge per keyframe
         return [edge] if confirmed else [previous[0], edge]
 
     @staticmethod
@@ -162,7 +162,12 @@ class LoopCloser:
                               "seconds": seconds, "graph_seconds": graph_seconds})
 
     def state_dict(self) -> dict:
-        return {"closures": list(self.closures)}
+        candidate = None if self.candidate is None else {"edge": self.candidate[0].state(),
+                                                         "correction": self.candidate[1]}
+        return {"closures": list(self.closures), "candidate": candidate}
 
     def load_state_dict(self, state: dict) -> None:
         self.closures = list(state["closures"])
+        candidate = state.get("candidate")
+        self.candidate = None if candidate is None else (LoopEdge.from_state(candidate["edge"]),
+                                                         candidate["correction"])

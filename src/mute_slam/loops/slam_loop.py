@@ -262,6 +262,7 @@ class SLAMLoop:
 
     def state_dict(self) -> dict:
         self.synchronise()
+        self.close_pending_loop()  # as the next frame would, before tracking: the checkpoint holds no pending loop
         return {
             "frames_done": self.frames_done,
             "frame_seconds": list(self.frame_seconds),
