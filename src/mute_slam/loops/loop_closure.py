@@ -87,12 +87,12 @@ class LoopCloser:
         before = frame.index - c.min_gap + 1
         similar = [p for p, similarity in state.places.candidates(query, c.candidates, before)
                    if similarity >= c.min_similarity]
-        best = None
+        best, surfaces = None, {}
         for place in similar + [p for p in self.nearby(state, pose, before) if p not in similar]:
             if place.index not in keyframes:
                 continue
             points = keyframes[place.index].points()
-            registration = register(query, frame, place, points, c.min_inliers)
+            registration = register(query, frame, place, points, c.min_inliers, surfaces)
             if (registration is None or not registration.icp_rmse <= c.max_icp_rmse
                     or registration.icp_points < c.min_overlap * len(points)):
                 continue

@@ -43,12 +43,12 @@ class Relocaliser:
             return []
         query = self.describe(frame)
         keyframes = {k.index: k for k in state.keyframes}
-        found = []
+        found, surfaces = [], {}
         for place, _ in state.places.candidates(query, self.config.candidates):
             keyframe = keyframes.get(place.index)
             if keyframe is None:
                 continue
-            registration = register(query, frame, place, keyframe.points(), self.config.min_inliers)
+            registration = register(query, frame, place, keyframe.points(), self.config.min_inliers, surfaces)
             if registration is not None:
                 found.append(Candidate(state.trajectory.pose(place.index) @ registration.pose, place.index,
                                        registration))

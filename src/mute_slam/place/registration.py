@@ -40,10 +40,13 @@ def match(query: PlaceFeatures, reference: PlaceFeatures, ratio: float = 0.85) -
 
 
 def register(query: PlaceFeatures, query_frame: Frame, reference: PlaceFeatures,
-             reference_points: torch.Tensor | None = None, min_inliers: int = 25) -> Registration | None:
+             reference_points: torch.Tensor | None = None, min_inliers: int = 25,
+             surfaces: dict | None = None) -> Registration | None:
     """The pose of ``query_frame`` relative to the reference keyframe, or None when fewer than ``min_inliers``
     matches agree on one. ``reference_points``: (N, 3) camera-frame points of the reference's depth, refined
-    onto the query's depth by :func:`refine_point_to_plane` (None: PnP alone)."""
+    onto the query's depth by :func:`refine_point_to_plane` (None: PnP alone). ``surfaces``: a dict the caller
+    keeps while registering one query frame against several references, so its :func:`depth_surface` is
+    computed once (at 640x480 it costs more than PnP and ICP together)."""
     qi, ri = match(query, reference)
     if len(qi) < min_inliers:
         return None
@@ -58,16 +61,19 @@ def register(query: PlaceFeatures, query_frame: Frame, reference: PlaceFeatures,
     query_from_reference[:3, 3] = torch.from_numpy(tvec.reshape(3))
     result = Registration(torch.eye(4), len(qi), len(inliers))
     if reference_points is not None:
+        surfaces = {} if surfaces is None else surfaces
+        if "query" not in surfaces:
+            surfaces["query"] = depth_surface(query_frame.depth, query_frame.camera)
         query_from_reference, result.icp_rmse, result.icp_points = refine_point_to_plane(
-            reference_points, query_from_reference, query_frame.depth, query_frame.camera)
+            reference_points, query_from_reference, query_frame.depth, query_frame.camera, surface=surfaces["query"])
     result.pose = torch.linalg.inv(query_from_reference).float()
     return result
 
 
-def _vertices_and_normals(depth: torch.Tensor, camera: Camera) -> tuple[torch.Tensor, torch.Tensor]:
-    """(H, W, 3) camera-frame points and unit normals (facing the camera) of a depth image; normals are 0
-    where a pixel or one of its four neighbours has no depth."""
-    vertices = camera.pixel_directions().double() * depth.double()[..., None]
+def depth_surface(depth: torch.Tensor, camera: Camera) -> tuple[torch.Tensor, torch.Tensor]:
+    """(H, W, 3) float32 camera-frame points and unit normals (facing the camera) of a depth image; normals
+    are 0 where a pixel or one of its four neighbours has no depth."""
+    vertices = camera.pixel_directions().float() * depth.float()[..., None]
     normals = torch.zeros_like(vertices)
     across = vertices[1:-1, 2:] - vertices[1:-1, :-2]
     down = vertices[2:, 1:-1] - vertices[:-2, 1:-1]
@@ -88,13 +94,14 @@ def _skew_exp(w: torch.Tensor) -> torch.Tensor:
 
 
 def refine_point_to_plane(points: torch.Tensor, query_from_reference: torch.Tensor, depth: torch.Tensor,
-                          camera: Camera, iters: int = 15, max_distance: float = 0.05
-                          ) -> tuple[torch.Tensor, float, int]:
+                          camera: Camera, iters: int = 15, max_distance: float = 0.05,
+                          surface: tuple[torch.Tensor, torch.Tensor] | None = None) -> tuple[torch.Tensor, float, int]:
     """Gauss-Newton point-to-plane ICP with projective association (KinectFusion's): ``points`` (N, 3) in the
     reference camera are moved by ``query_from_reference`` (4, 4), projected into the query's ``depth`` and
     pulled onto the tangent planes there; pairs further apart than ``max_distance`` are left out.
-    Returns the refined transform (float64), the RMS residual in metres and the pairs used."""
-    vertices, normals = _vertices_and_normals(depth, camera)
+    Returns the refined transform (float64), the RMS residual in metres and the pairs used. ``surface``: the
+    depth's :func:`depth_surface`, if already computed."""
+    vertices, normals = surface if surface is not None else depth_surface(depth, camera)
     transform, source = query_from_reference.double().clone(), points.double()
     rmse, used = float("nan"), 0
     for _ in range(iters):
@@ -103,7 +110,7 @@ def refine_point_to_plane(points: torch.Tensor, query_from_reference: torch.Tens
         u, v = u.round().long(), v.round().long()
         inside = (z > 0) & (u >= 0) & (u < camera.width) & (v >= 0) & (v < camera.height)
         p, u, v = p[inside], u[inside], v[inside]
-        q, n = vertices[v, u], normals[v, u]
+        q, n = vertices[v, u].double(), normals[v, u].double()
         keep = (n.abs().sum(-1) > 0) & ((p - q).norm(dim=-1) < max_distance)
         p, q, n = p[keep], q[keep], n[keep]
         used = int(p.shape[0])
