@@ -4,6 +4,7 @@ and the frames between keyframes follow their keyframes."""
 
 from __future__ import annotations
 
+import threading
 from types import SimpleNamespace
 
 import numpy as np
@@ -17,7 +18,7 @@ from mute_slam.errors import DataWarning
 from mute_slam.hooks import SLAMHooks
 from mute_slam.keyframes import KeyframeStore
 from mute_slam.keyframing import Keyframing
-from mute_slam.loops import BundleAdjustmentConfig, LoopClosureConfig, MappingConfig, TrackingConfig
+from mute_slam.loops import BundleAdjustmentConfig, ConcurrencyConfig, LoopClosureConfig, MappingConfig, TrackingConfig
 from mute_slam.loops.loop_closure import LoopCloser, pose_gap
 from mute_slam.map.allocation import SubmapAllocation
 from mute_slam.map.multi_map import MultiMap
@@ -190,3 +191,44 @@ def test_a_loop_is_confirmed_only_by_two_consecutive_keyframes_that_agree():
     assert confirmed[30] == [25, 30]  # 4 mm apart: both are
     assert confirmed[35] == [35]  # 6 mm from 30's: confirmed, and 30's is not returned twice
     assert [e.keyframe for e in state.loop_edges] == [25, 30, 35]
+
+
+class _Order(SLAMHooks):
+    def __init__(self) -> None:
+        self.events = []
+
+    def on_tracking_start(self, frame):
+        self.events.append(("tracking", frame.index, threading.current_thread() is threading.main_thread()))
+
+    def on_loop_closed(self, frame, result):
+        self.events.append(("loop_closed", frame.index, threading.current_thread() is threading.main_thread()))
+
+
+def test_with_concurrency_a_loop_found_on_the_worker_is_closed_on_the_tracking_thread(tmp_path):
+    system = MuteSLAM(
+        tracking=TrackingConfig(iters=2, first_iters=5, rays=64),
+        mapping=MappingConfig(every=2, iters=2, rays=128, first_iters=2),
+        bundle_adjustment=BundleAdjustmentConfig(every=4, min_keyframes=2, keyframes=4, iters=1, rays=64),
+        concurrency=ConcurrencyConfig(enabled=True, max_lag=2), loop_closure=LoopClosureConfig(settle_iters=2),
+        submaps=SubmapAllocation(threshold=0.99, expand=2.0), keyframes=Keyframing(every=2, pixels=256))
+    closer = system.slam_loop.loop_closer
+
+    def detect(state, frame):  # keyframe 4 "sees" keyframe 0, 5 cm from where the estimate has it
+        if frame.index != 4:
+            return []
+        measured = torch.linalg.inv(state.trajectory.pose(0)) @ state.trajectory.pose(4)
+        measured[0, 3] += 0.05
+        return [LoopEdge(4, 0, measured, 80, 0.004, 0.05, 0.0)]
+
+    closer.detect = detect
+    data = SyntheticDataset(frames=7, width=64, height=48, root=tmp_path)
+    hooks = _Order()
+    with pytest.warns(DataWarning, match="loop closed"):
+        for index in range(7):
+            system.step(data[index], hooks)
+        system.slam_loop.close()
+    # Once, on the tracking (main) thread, between two frames or at close(): never while a frame is tracked.
+    closed = [e for e in hooks.events if e[0] == "loop_closed"]
+    assert closed == [("loop_closed", 4, True)]
+    assert all(main for _, _, main in hooks.events)
+    assert len(closer.closures) == 1 and system.slam_loop.pending_loop is None
