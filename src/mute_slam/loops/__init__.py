@@ -8,5 +8,5 @@ from mute_slam.loops.mapping_loop import MappingLoop
 from mute_slam.loops.slam_loop import SLAMLoop
 from mute_slam.loops.tracking_loop import TrackingLoop
 
-__all__ = ["BundleAdjustmentConfig", "BundleAdjustmentLoop", "ConcurrencyConfig", "Loop", "LoopClosureConfig", "MappingConfig",
-           "MappingLoop", "Progress", "RelocalisationConfig", "SLAMLoop", "TrackingConfig", "TrackingLoop"]
+__all__ = ["BundleAdjustmentConfig", "BundleAdjustmentLoop", "ConcurrencyConfig", "Loop", "LoopClosureConfig",
+           "MappingConfig", "MappingLoop", "Progress", "RelocalisationConfig", "SLAMLoop", "TrackingConfig", "TrackingLoop"]

@@ -152,7 +152,7 @@ class LoopClosureConfig:
         min_similarity: thumbnail correlation a candidate needs to be verified at all.
         nearby: older keyframes nearest to the estimated pose verified as well (0: thumbnails only); on the
             synthetic room's loop the thumbnails rank the true revisit (23 deg of heading apart) below fourth.
-        nearby_distance, nearby_angle: how near (m, degrees of viewing direction) such a keyframe must be.
+        nearby_distance, nearby_angle: how near (m, degrees of rotation) such a keyframe must be.
         min_inliers: PnP inliers a loop needs (stricter than relocalisation: a false loop bends the map).
         max_icp_rmse: point-to-plane residual in metres a loop may keep after refinement.
         min_overlap: share of the keyframe's stored depth points the last ICP step must associate with the

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import bisect
 import math
-import time
 
 import numpy as np
 import torch
@@ -27,9 +26,10 @@ class LoopCloser:
     """Looks for a loop at each new keyframe and closes it.
 
     Detection: the keyframes at least ``min_gap`` frames older whose thumbnails correlate best with the new
-    keyframe's, and those whose estimated pose is nearest to its, are registered against it (ORB + PnP RANSAC + point-to-plane ICP, as in relocalisation); a
-    registration with enough inliers, a small ICP residual, enough of the keyframe's depth points associated in
-    the last ICP step (its overlap) and a plausible gap to the estimate is a candidate edge. It is confirmed
+    keyframe's, and those whose estimated pose is nearest to its, are registered against it (ORB + PnP
+    RANSAC + point-to-plane ICP, as in relocalisation); a registration with enough inliers, a small ICP
+    residual, enough of the keyframe's depth points associated in the last ICP step (its overlap) and a
+    plausible gap to the estimate is a candidate edge. It is confirmed
     when the keyframe before had one too and both imply the same correction of the estimate (within
     ``consistency``): a registration biased by the data (7-Scenes' unregistered colour and depth) is not
     consistent from one keyframe to the next, a true revisit is.
@@ -108,7 +108,7 @@ class LoopCloser:
 
     def nearby(self, state: SLAMState, pose: torch.Tensor, before: int) -> list:
         """The ``nearby`` places older than ``before`` whose estimated camera is closest to ``pose`` (within
-        ``nearby_distance`` metres and ``nearby_angle`` degrees of viewing direction): drift is bounded, so a
+        ``nearby_distance`` metres and ``nearby_angle`` degrees of rotation): drift is bounded, so a
         revisit lies near its estimate even when the thumbnails differ (another heading, other lighting)."""
         c = self.config
         scored = []

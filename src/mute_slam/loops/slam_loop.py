@@ -69,7 +69,8 @@ class SLAMLoop:
     def __init__(self, tracking: TrackingConfig, mapping: MappingConfig, bundle_adjustment: BundleAdjustmentConfig,
                  tracking_objective: Objective, mapping_objective: Objective, allocation: SubmapAllocation,
                  keyframing: Keyframing, concurrency: ConcurrencyConfig | None = None,
-                 relocalisation: RelocalisationConfig | None = None, loop_closure: LoopClosureConfig | None = None) -> None:
+                 relocalisation: RelocalisationConfig | None = None,
+                 loop_closure: LoopClosureConfig | None = None) -> None:
         self.tracking = TrackingLoop(tracking)
         self.tracking_watch = TrackingWatch(tracking.lost_factor)
         loop_closure = loop_closure or LoopClosureConfig()
