@@ -160,7 +160,10 @@ class LoopClosureConfig:
             10-23 cm off the ground truth, with 26-30 % overlap; right registrations had 57 % (synthetic room)
             and 80 % or more (7-Scenes, 6-13 cm apart).
         consistency, consistency_angle: how closely (m, degrees) the corrections of the estimate that two
-            consecutive keyframes' registrations imply must agree for their edges to be confirmed.
+            consecutive keyframes' registrations imply must agree for their edges to be confirmed. Room loop
+            (one thread): the two registrations of the return to the start, each 2-3 mm from the truth,
+            implied corrections 1.6 cm apart (tracking snaps back onto the old map as it returns, so the drift
+            changes between keyframes); 7-Scenes: registrations 50 degrees apart, 3.9 cm apart.
         close_above: translation gap in metres above which a loop is closed; smaller gaps only keep the edge
             (its keyframes already agree).
         max_translation_gap, max_rotation_gap: gaps (m, degrees) too large for drift: the match is rejected.
@@ -177,8 +180,8 @@ class LoopClosureConfig:
     min_inliers: int = 50
     max_icp_rmse: float = 0.02
     min_overlap: float = 0.4
-    consistency: float = 0.015
-    consistency_angle: float = 1.0
+    consistency: float = 0.025
+    consistency_angle: float = 1.5
     close_above: float = 0.02
     max_translation_gap: float = 0.5
     max_rotation_gap: float = 20.0
