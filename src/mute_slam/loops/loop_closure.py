@@ -31,8 +31,8 @@ class LoopCloser:
     residual, enough of the keyframe's depth points associated in the last ICP step (its overlap) and a
     plausible gap to the estimate is a candidate edge. It is confirmed
     when the keyframe before had one too and both imply the same correction of the estimate (within
-    ``consistency``): a registration biased by the data (7-Scenes' unregistered colour and depth) is not
-    consistent from one keyframe to the next, a true revisit is.
+    ``consistency``): a wrong registration (on 7-Scenes, views 50 degrees apart) rarely agrees with the next
+    keyframe's, a true revisit does.
 
     Closing: a pose graph over all keyframes (odometry edges between consecutive keyframes from their current
     estimates, every loop edge found so far; the first keyframe fixed) gives corrected keyframe poses; every
