@@ -7,7 +7,7 @@ import math
 import torch
 
 from mute_slam.geometry import (backproject, constant_velocity, matrix_to_quaternion, params_to_pose,
-                                pixel_rays, pose_to_params, quaternion_to_matrix, rotation_angle)
+                                pixel_rays, pose_gap, pose_to_params, quaternion_to_matrix, rotation_angle)
 from mute_slam.structures import Camera
 
 
@@ -38,6 +38,9 @@ def test_pose_params_round_trip_and_angle():
     turned = pose.clone()
     turned[:3, :3] = pose[:3, :3] @ quaternion_to_matrix(torch.tensor([math.cos(0.05), 0.0, 0.0, math.sin(0.05)]))
     assert abs(float(rotation_angle(pose, turned)) - 0.1) < 1e-4
+    turned[:3, 3] += torch.tensor([0.03, 0.0, -0.04])
+    translation, degrees = pose_gap(pose, turned)
+    assert abs(translation - 0.05) < 1e-6 and abs(degrees - math.degrees(0.1)) < 1e-2
 
 
 def test_pixel_rays_have_unit_depth_and_back_project_consistently():

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import torch
 import torch.nn.functional as F
 
@@ -62,6 +64,12 @@ def rotation_angle(a: torch.Tensor, b: torch.Tensor) -> torch.Tensor:
     relative = a[..., :3, :3].transpose(-1, -2) @ b[..., :3, :3]
     cos = (relative.diagonal(dim1=-2, dim2=-1).sum(-1) - 1) / 2
     return torch.arccos(cos.clamp(-1, 1))
+
+
+def pose_gap(a: torch.Tensor, b: torch.Tensor) -> tuple[float, float]:
+    """Translation (m) and rotation (degrees) between two poses (4, 4), in double precision."""
+    a, b = a.double(), b.double()
+    return float((b[:3, 3] - a[:3, 3]).norm()), math.degrees(float(rotation_angle(a, b)))
 
 
 def pixel_rays(

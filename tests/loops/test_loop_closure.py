@@ -15,11 +15,12 @@ from scipy.spatial.transform import Rotation
 from mute_slam.components import TriPlaneHashEncoder
 from mute_slam.data import SyntheticDataset
 from mute_slam.errors import DataWarning
+from mute_slam.geometry import pose_gap
 from mute_slam.hooks import SLAMHooks
 from mute_slam.keyframes import KeyframeStore
 from mute_slam.keyframing import Keyframing
 from mute_slam.loops import BundleAdjustmentConfig, ConcurrencyConfig, LoopClosureConfig, MappingConfig, TrackingConfig
-from mute_slam.loops.loop_closure import LoopCloser, pose_gap
+from mute_slam.loops.loop_closure import LoopCloser
 from mute_slam.map.allocation import SubmapAllocation
 from mute_slam.map.multi_map import MultiMap
 from mute_slam.place import PlaceDescriber, PlaceIndex

@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 import torch
 
+from mute_slam.geometry import pose_gap
 from mute_slam.keyframes import KeyframeStore
 from mute_slam.place import PlaceDescriber, PlaceIndex, refine_point_to_plane, register
 from mute_slam.structures import Frame
@@ -29,13 +30,6 @@ def apartment():
     return frame
 
 
-def _errors(estimate: torch.Tensor, truth: torch.Tensor) -> tuple[float, float]:
-    """Translation (m) and rotation (degrees) of ``estimate`` relative to ``truth``."""
-    error = torch.linalg.inv(truth.double()) @ estimate.double()
-    angle = np.degrees(np.arccos(np.clip((float(torch.trace(error[:3, :3])) - 1) / 2, -1, 1)))
-    return float(error[:3, 3].norm()), angle
-
-
 @pytest.mark.parametrize("pair", [(200, 230), (300, 320)])
 def test_registration_recovers_the_relative_pose_and_icp_refines_it(apartment, pair):
     """Two noisy views 0.4-0.6 m apart: PnP on ORB matches lands within centimetres, point-to-plane ICP on
@@ -47,8 +41,8 @@ def test_registration_recovers_the_relative_pose_and_icp_refines_it(apartment, p
     pnp = register(describe(query), query, describe(reference))
     icp = register(describe(query), query, describe(reference), keyframe.points())
     assert pnp is not None and icp is not None and pnp.inliers >= 40
-    pnp_t, pnp_r = _errors(pnp.pose, truth)
-    icp_t, icp_r = _errors(icp.pose, truth)
+    pnp_t, pnp_r = pose_gap(truth, pnp.pose)
+    icp_t, icp_r = pose_gap(truth, icp.pose)
     assert pnp_t < 0.06 and pnp_r < 2.0, (pnp_t, pnp_r)
     assert icp_t < 0.01 and icp_r < 0.5 and icp_t < pnp_t, (icp_t, icp_r, pnp_t)
     assert 0.003 < icp.icp_rmse < 0.02  # the sensor's depth noise, not a misfit
@@ -66,7 +60,7 @@ def test_point_to_plane_icp_converges_from_a_known_offset(apartment):
     offset[:3, :3] = torch.tensor([[np.cos(angle), -np.sin(angle), 0], [np.sin(angle), np.cos(angle), 0], [0, 0, 1]])
     offset[:3, 3] = torch.tensor([0.02, -0.015, 0.015])
     refined, rmse, used = refine_point_to_plane(keyframe.points(), offset, depth, CAMERA)
-    t, r = _errors(refined, torch.eye(4))
+    t, r = pose_gap(torch.eye(4), refined)
     assert t < 1e-3 and r < 0.05 and rmse < 1e-3 and used > 4000, (t, r, rmse, used)
 
 

@@ -3,23 +3,16 @@
 from __future__ import annotations
 
 import bisect
-import math
 
 import numpy as np
 import torch
 
 from mute_slam import pose_graph
+from mute_slam.geometry import pose_gap
 from mute_slam.loops.config import LoopClosureConfig
 from mute_slam.place import register
 from mute_slam.state import SLAMState
 from mute_slam.structures import Frame, LoopEdge
-
-
-def pose_gap(a: torch.Tensor, b: torch.Tensor) -> tuple[float, float]:
-    """Translation (m) and rotation (degrees) between two poses (4, 4)."""
-    difference = torch.linalg.inv(a.double()) @ b.double()
-    cos = float(((torch.diagonal(difference[:3, :3]).sum() - 1) / 2).clamp(-1, 1))
-    return float(difference[:3, 3].norm()), math.degrees(math.acos(cos))
 
 
 class LoopCloser:
