@@ -7,7 +7,7 @@ import math
 import pytest
 import torch
 
-from mute_slam.components import TSDFRenderer
+from mute_slam.components import Field, TSDFRenderer
 
 
 def _plane_field(depth: float, delta: float):
@@ -97,3 +97,59 @@ def test_beta_is_learnable_or_fixed():
 def test_bad_options_are_rejected():
     with pytest.raises(ValueError, match="truncation"):
         TSDFRenderer(truncation=0.0)
+    with pytest.raises(ValueError, match="color_min_weight"):
+        TSDFRenderer(color_min_weight=1.0)
+
+
+class _SphereField(Field):
+    """The sphere as a :class:`Field` whose colour is a learnable function of position; it records how many
+    points each query gets."""
+
+    def __init__(self, centre: torch.Tensor, radius: float, delta: float) -> None:
+        self.centre, self.radius, self.delta = centre, radius, delta
+        self.shift = torch.tensor(0.0, requires_grad=True)  # moves the sphere (a TSDF parameter)
+        self.tint = torch.tensor([0.8, 0.3, 0.5], requires_grad=True)  # a colour parameter
+        self.color_points: list[int] = []
+
+    def tsdf(self, p):
+        sdf = (p - self.centre - self.shift).norm(dim=-1) - self.radius
+        return (sdf / self.delta).clamp(-1, 1)
+
+    def color(self, p):
+        self.color_points.append(p.shape[0])
+        return torch.sigmoid(self.tint + p[:, :1])
+
+
+def test_colour_only_where_weighted_matches_the_whole_render():
+    centre = torch.tensor([0.1, -0.05, 2.0])
+    origins, directions = _rays(256)
+    depth = torch.full((256,), 1.6)
+    renders, grads = {}, {}
+    for floor in (0.0, 1e-4):
+        field = _SphereField(centre, 0.5, 0.06)
+        renderer = TSDFRenderer(n_stratified=32, n_surface=8, beta=25.0, color_min_weight=floor)
+        torch.manual_seed(0)
+        out = renderer(origins, directions, depth, field)
+        (out.rgb.square().sum() + out.depth.sum()).backward()
+        renders[floor], grads[floor] = (out, field.color_points), (field.shift.grad, field.tint.grad)
+    (whole, whole_points), (sparse, sparse_points) = renders[0.0], renders[1e-4]
+    samples = whole.weights.numel()
+    assert whole_points == [samples] and sparse_points[0] < 0.5 * samples  # colour asked for at few samples
+    assert torch.equal(whole.weights, sparse.weights) and torch.equal(whole.depth, sparse.depth)
+    # Each left-out sample would have added at most its weight (< 1e-4) times a colour in [0, 1].
+    dropped = (whole.weights * (whole.weights < 1e-4)).sum(1).detach()
+    assert bool(((whole.rgb - sparse.rgb).abs().max(1).values <= dropped + 1e-6).all())
+    assert float(dropped.max()) > 0  # something was left out
+    for a, b in zip(grads[0.0], grads[1e-4]):
+        assert torch.allclose(a, b, rtol=1e-3, atol=1e-6)
+
+
+def test_a_plain_callable_field_is_queried_whole():
+    calls = []
+
+    def field(p):
+        calls.append(p.shape[0])
+        return _plane_field(2.0, 0.06)(p)
+
+    out = TSDFRenderer(n_stratified=8, n_surface=4, color_min_weight=1e-4)(*_rays(10), torch.full((10,), 2.0), field)
+    assert calls == [10 * 12] and torch.allclose(out.rgb, torch.full((10, 3), 0.25), atol=0.01)

@@ -48,6 +48,18 @@ def test_points_use_only_their_owner_encoders():
     assert multi.submaps[2].tsdf_encoder.table.grad is None
 
 
+def test_one_table_alone_equals_its_part_of_the_shared_pass():
+    multi = MultiMap(functools.partial(TriPlaneHashEncoder, init_scale=0.5, n_levels=4))  # the default backend
+    multi.add_submap(torch.tensor([[0.0, 0.0, 0.0], [2.0, 2.0, 2.0]]))
+    multi.add_submap(torch.tensor([[1.0, 0.0, 0.0], [3.0, 2.0, 2.0]]))
+    x = torch.rand(500, 3) * torch.tensor([3.5, 2.0, 2.0])
+    tsdf, color, owner = multi.encode(x)
+    tsdf_alone, tsdf_owner = multi.encode(x, ("tsdf",))
+    color_alone, _ = multi.encode(x, ("color",))
+    assert torch.equal(tsdf, tsdf_alone) and torch.equal(color, color_alone) and torch.equal(owner, tsdf_owner)
+    assert set(owner.tolist()) == {-1, 0, 1}
+
+
 def test_submaps_are_added_at_run_time_with_their_own_tables():
     multi = MultiMap(FACTORY)
     small = multi.add_submap(torch.tensor([[0.0, 0.0, 0.0], [1.0, 1.0, 1.0]]))

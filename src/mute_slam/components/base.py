@@ -66,6 +66,24 @@ class Decoder(nn.Module):
         raise NotImplementedError
 
 
+class Field:
+    """What a renderer queries: TSDF (M,) and colour (M, 3) at world points (M, 3).
+
+    Calling it gives both in one pass; :meth:`tsdf` and :meth:`color` give one of them, so a renderer can
+    ask for colour only where a sample has compositing weight (colour is half the encoding and decoding
+    work). A plain callable ``points -> (tsdf, rgb)`` works as a field too; it is always queried whole.
+    """
+
+    def __call__(self, x: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+        return self.tsdf(x), self.color(x)
+
+    def tsdf(self, x: torch.Tensor) -> torch.Tensor:
+        raise NotImplementedError
+
+    def color(self, x: torch.Tensor) -> torch.Tensor:
+        raise NotImplementedError
+
+
 class Renderer(nn.Module):
     """Samples depths along rays, queries a field and composites colour and depth.
 
@@ -92,7 +110,7 @@ class Renderer(nn.Module):
             directions: (R, 3) world directions scaled so that the camera-z component is 1: the point at
                 parameter z is at depth z along the optical axis.
             depth: (R,) measured depth guiding the samples (metres, > 0).
-            field: callable mapping world points (M, 3) to ``(tsdf (M,), rgb (M, 3))``.
+            field: a :class:`Field`, or any callable mapping world points (M, 3) to ``(tsdf (M,), rgb (M, 3))``.
         """
         raise NotImplementedError
 

@@ -7,11 +7,9 @@ from typing import Callable
 import torch
 from torch import nn
 
-from mute_slam.components.base import Renderer
+from mute_slam.components.base import Field, Renderer
 from mute_slam.errors import DataError
 from mute_slam.structures import RenderOutput
-
-Field = Callable[[torch.Tensor], tuple[torch.Tensor, torch.Tensor]]
 
 
 class TSDFRenderer(Renderer):
@@ -31,6 +29,10 @@ class TSDFRenderer(Renderer):
         beta: initial sharpness beta.
         learnable_beta: optimise beta with the decoders (paper: yes; reference TUM config: no).
         perturb: jitter samples uniformly inside their strata (training); off gives strata centres.
+        color_min_weight: colour is queried only at samples whose compositing weight is at least this (the
+            rest add at most this much each to a rendered colour; 12-13 % of the samples on the synthetic
+            room) when the field can query colour alone (:class:`~mute_slam.components.base.Field`); 0 queries
+            colour everywhere, in the one pass it shares with the TSDF.
     """
 
     def __init__(
@@ -44,17 +46,18 @@ class TSDFRenderer(Renderer):
         beta: float = 10.0,
         learnable_beta: bool = True,
         perturb: bool = True,
+        color_min_weight: float = 1e-4,
     ) -> None:
         if n_stratified < 1 or n_surface < 0:
             raise DataError(f"need n_stratified >= 1 and n_surface >= 0, got {n_stratified}, {n_surface}")
-        if truncation <= 0 or surface_band <= 0 or far_factor <= 1 or near < 0 or beta <= 0:
+        if truncation <= 0 or surface_band <= 0 or far_factor <= 1 or near < 0 or beta <= 0 or not 0 <= color_min_weight < 1:
             raise DataError(
                 f"invalid renderer options: truncation={truncation}, surface_band={surface_band}, "
-                f"near={near}, far_factor={far_factor}, beta={beta}"
+                f"near={near}, far_factor={far_factor}, beta={beta}, color_min_weight={color_min_weight}"
             )
         super().__init__(truncation, far_factor)
         self.n_stratified, self.n_surface, self.surface_band = n_stratified, n_surface, surface_band
-        self.near, self.perturb = near, perturb
+        self.near, self.perturb, self.color_min_weight = near, perturb, float(color_min_weight)
         beta_tensor = torch.tensor(float(beta))
         if learnable_beta:
             self.beta = nn.Parameter(beta_tensor)
@@ -77,25 +80,33 @@ class TSDFRenderer(Renderer):
             z = torch.cat([z, surface], dim=-1)
         return torch.sort(z, dim=-1).values
 
-    def composite(self, tsdf: torch.Tensor, rgb: torch.Tensor, z: torch.Tensor) -> RenderOutput:
-        """Weights, colour and depth from TSDF (R, N), colour (R, N, 3) and sample depths (R, N)."""
+    def weights(self, tsdf: torch.Tensor) -> torch.Tensor:
+        """Compositing weights (R, N) of TSDF samples (R, N)."""
         sigma = self.beta * torch.sigmoid(-self.beta * tsdf)
         transmittance = torch.exp(-(torch.cumsum(sigma, dim=-1) - sigma))
-        weights = transmittance * (1 - torch.exp(-sigma))
-        return RenderOutput(
-            rgb=(weights[..., None] * rgb).sum(dim=1),
-            depth=(weights * z).sum(dim=1),
-            weights=weights,
-            z=z,
-            tsdf=tsdf,
-            truncation=self.truncation,
-        )
+        return transmittance * (1 - torch.exp(-sigma))
+
+    def composite(self, tsdf: torch.Tensor, rgb: torch.Tensor, z: torch.Tensor) -> RenderOutput:
+        """Weights, colour and depth from TSDF (R, N), colour (R, N, 3) and sample depths (R, N)."""
+        weights = self.weights(tsdf)
+        return self._output(weights, (weights[..., None] * rgb).sum(dim=1), z, tsdf)
+
+    def _output(self, weights: torch.Tensor, rgb: torch.Tensor, z: torch.Tensor, tsdf: torch.Tensor) -> RenderOutput:
+        return RenderOutput(rgb=rgb, depth=(weights * z).sum(dim=1), weights=weights, z=z, tsdf=tsdf,
+                            truncation=self.truncation)
 
     def forward(
-        self, origins: torch.Tensor, directions: torch.Tensor, depth: torch.Tensor, field: Field
+        self, origins: torch.Tensor, directions: torch.Tensor, depth: torch.Tensor, field: Field | Callable
     ) -> RenderOutput:
         z = self.sample_depths(depth)
-        points = origins[:, None, :] + z[..., None] * directions[:, None, :]
-        tsdf, rgb = field(points.reshape(-1, 3))
+        points = (origins[:, None, :] + z[..., None] * directions[:, None, :]).reshape(-1, 3)
         rays, samples = z.shape
-        return self.composite(tsdf.reshape(rays, samples), rgb.reshape(rays, samples, 3), z)
+        if self.color_min_weight <= 0 or not isinstance(field, Field):
+            tsdf, rgb = field(points)
+            return self.composite(tsdf.reshape(rays, samples), rgb.reshape(rays, samples, 3), z)
+        tsdf = field.tsdf(points).reshape(rays, samples)
+        weights = self.weights(tsdf)
+        keep = (weights.detach() >= self.color_min_weight).reshape(-1).nonzero().squeeze(1)
+        weighted = weights.reshape(-1).index_select(0, keep)[:, None] * field.color(points.index_select(0, keep))
+        rgb = weighted.new_zeros(rays, 3).index_add(0, torch.div(keep, samples, rounding_mode="floor"), weighted)
+        return self._output(weights, rgb, z, tsdf)

@@ -50,23 +50,22 @@ class MultiMap(nn.Module):
             owner = torch.where(self.submaps[k].contains(x), k, owner)
         return owner
 
-    def encode(self, x: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
-        """TSDF features (N, F), colour features (N, F) and owner (N,) for world points ``x`` (N, 3).
+    def encode(self, x: torch.Tensor, parts: tuple[str, ...] = ("tsdf", "color")) -> tuple[torch.Tensor, ...]:
+        """Features (N, F) of world points ``x`` (N, 3), one tensor per entry of ``parts`` (``"tsdf"``,
+        ``"color"``: both by default), then the owner (N,).
 
         Points outside every sub-map get zero features and owner -1.
         """
         owner = self.route(x)
-        parts = [(k, (owner == k).nonzero().squeeze(1)) for k in range(len(self.submaps))]
-        parts = [(k, index) for k, index in parts if index.numel()]
-        if len(parts) == 1 and parts[0][1].numel() == x.shape[0]:  # one sub-map owns every point: no scatter
-            return (*self.submaps[parts[0][0]].encode(x), owner)
-        tsdf = x.new_zeros(x.shape[0], self.feature_dim)
-        color = x.new_zeros(x.shape[0], self.feature_dim)
-        for k, index in parts:
-            tsdf_features, color_features = self.submaps[k].encode(x.index_select(0, index))
-            tsdf = tsdf.index_copy(0, index, tsdf_features)
-            color = color.index_copy(0, index, color_features)
-        return tsdf, color, owner
+        groups = [(k, (owner == k).nonzero().squeeze(1)) for k in range(len(self.submaps))]
+        groups = [(k, index) for k, index in groups if index.numel()]
+        if len(groups) == 1 and groups[0][1].numel() == x.shape[0]:  # one sub-map owns every point: no scatter
+            return (*self.submaps[groups[0][0]].encode(x, parts), owner)
+        features = [x.new_zeros(x.shape[0], self.feature_dim) for _ in parts]
+        for k, index in groups:
+            encoded = self.submaps[k].encode(x.index_select(0, index), parts)
+            features = [whole.index_copy(0, index, part) for whole, part in zip(features, encoded)]
+        return (*features, owner)
 
     def observed(self, x: torch.Tensor) -> list[int]:
         """Indices of the sub-maps that encode at least one of the points ``x`` (N, 3)."""

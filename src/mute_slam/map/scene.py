@@ -9,7 +9,7 @@ from typing import Callable
 import torch
 from torch import nn
 
-from mute_slam.components.base import Decoder, Encoder, Renderer
+from mute_slam.components.base import Decoder, Encoder, Field, Renderer
 from mute_slam.errors import DataError
 from mute_slam.map.multi_map import MultiMap
 from mute_slam.map.submap import EncoderFactory
@@ -46,13 +46,25 @@ class Scene(nn.Module):
     def field(self, x: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
         """TSDF (N,) and colour (N, 3) of world points (N, 3); points outside every sub-map are free space."""
         tsdf_features, color_features, owner = self.multimap.encode(x)
-        tsdf = self.tsdf_decoder(tsdf_features).squeeze(-1)
-        rgb = self.color_decoder(color_features)
-        inside = owner >= 0
-        return torch.where(inside, tsdf, torch.ones_like(tsdf)), rgb * inside[:, None]
+        return self._tsdf(tsdf_features, owner), self._color(color_features, owner)
+
+    def tsdf(self, x: torch.Tensor) -> torch.Tensor:
+        """The TSDF alone (:meth:`field`'s first half)."""
+        return self._tsdf(*self.multimap.encode(x, ("tsdf",)))
+
+    def color(self, x: torch.Tensor) -> torch.Tensor:
+        """The colour alone (:meth:`field`'s second half)."""
+        return self._color(*self.multimap.encode(x, ("color",)))
+
+    def _tsdf(self, features: torch.Tensor, owner: torch.Tensor) -> torch.Tensor:
+        tsdf = self.tsdf_decoder(features).squeeze(-1)
+        return torch.where(owner >= 0, tsdf, torch.ones_like(tsdf))
+
+    def _color(self, features: torch.Tensor, owner: torch.Tensor) -> torch.Tensor:
+        return self.color_decoder(features) * (owner >= 0)[:, None]
 
     def render(self, origins: torch.Tensor, directions: torch.Tensor, depth: torch.Tensor) -> RenderOutput:
-        return self.renderer(origins, directions, depth, self.field)
+        return self.renderer(origins, directions, depth, SceneField(self))
 
     def decoder_parameters(self) -> list[nn.Parameter]:
         """Decoders and renderer: the parameters every sub-map shares."""
@@ -120,3 +132,19 @@ class Scene(nn.Module):
 
     def parameter_count(self) -> int:
         return sum(p.numel() for p in self.parameters())
+
+
+class SceneField(Field):
+    """A scene as the renderer's :class:`Field`."""
+
+    def __init__(self, scene: Scene) -> None:
+        self.scene = scene
+
+    def __call__(self, x: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+        return self.scene.field(x)
+
+    def tsdf(self, x: torch.Tensor) -> torch.Tensor:
+        return self.scene.tsdf(x)
+
+    def color(self, x: torch.Tensor) -> torch.Tensor:
+        return self.scene.color(x)

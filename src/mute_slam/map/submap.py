@@ -74,15 +74,17 @@ class SubMap(nn.Module):
         """Box volume in m^3."""
         return float((self.bound[1] - self.bound[0]).prod())
 
-    def encode(self, x: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
-        """TSDF and colour features of world points ``x`` (N, 3) in this box; hash-grid encoders that read the
-        same corners (the default: one factory, one box) share one lookup pass."""
+    def encode(self, x: torch.Tensor, parts: tuple[str, ...] = ("tsdf", "color")) -> list[torch.Tensor]:
+        """Features of world points ``x`` (N, 3) in this box, one tensor per entry of ``parts`` (``"tsdf"``,
+        ``"color"``); hash-grid encoders that read the same corners (the default: one factory, one box) share
+        one lookup pass when both are asked for."""
         x = self.to_local(x)
-        tsdf, color = self.tsdf_encoder, self.color_encoder
-        if self.shared_lookup and isinstance(tsdf, HashGridEncoder) and tsdf.shares_lookup_with(color):
-            tsdf_features, color_features = tsdf.encode_with([color], x)
-            return tsdf_features, color_features
-        return tsdf(x), color(x)
+        encoders = [self.tsdf_encoder if part == "tsdf" else self.color_encoder for part in parts]
+        first, *others = encoders
+        if others and self.shared_lookup and isinstance(first, HashGridEncoder) and all(
+                first.shares_lookup_with(other) for other in others):
+            return first.encode_with(others, x)
+        return [encoder(x) for encoder in encoders]
 
     def contains(self, x: torch.Tensor) -> torch.Tensor:
         """(N,) mask of world points ``x`` (N, 3) inside the closed box."""
