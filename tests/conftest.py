@@ -24,3 +24,11 @@ def default_sigint() -> None:
     """``preexec_fn`` of a subprocess a test sends Ctrl-C to: a shell that starts the test run in the background
     (``make test &``) leaves SIGINT ignored, and children would inherit that."""
     signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
+def use_field(scene, field) -> None:
+    """Replace ``scene``'s learned field by ``field`` (points -> (tsdf, rgb)) for every query: the whole one
+    (mesh extraction) and the renderer's TSDF-only and colour-only ones."""
+    scene.field = field
+    scene.tsdf = lambda x: field(x)[0]
+    scene.color = lambda x: field(x)[1]

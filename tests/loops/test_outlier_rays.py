@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import torch
 
+from conftest import use_field
+
 from mute_slam.components import TSDFRenderer
 from mute_slam.objective import Objective
 from mute_slam.system import MuteSLAM, default_tracking_losses
@@ -18,7 +20,7 @@ def plane_field(x: torch.Tensor):
 
 def test_rays_far_off_the_median_error_do_not_count():
     scene = MuteSLAM(renderer=TSDFRenderer(beta=25.0, perturb=False)).scene
-    scene.field = plane_field
+    use_field(scene, plane_field)
     scene.multimap.add_submap(torch.tensor([[-2.0, -2.0, 0.0], [2.0, 2.0, 3.0]]))
     generator = torch.Generator().manual_seed(0)
     n, bad = 60, 6
@@ -28,9 +30,14 @@ def test_rays_far_off_the_median_error_do_not_count():
     depth = torch.full((n,), 2.0)
     depth[:bad] = 1.2  # measured 80 cm in front of the wall: what a ray into unmapped space looks like
     robust, plain = Objective(default_tracking_losses(), outlier_factor=20.0), Objective(default_tracking_losses())
-    with torch.no_grad():
-        robust = robust(scene, origins, directions, rgb, depth)
-        inliers_only = plain(scene, origins[bad:], directions[bad:], rgb[bad:], depth[bad:])
-        everything = plain(scene, origins, directions, rgb, depth)
+    threads = torch.get_num_threads()
+    torch.set_num_threads(1)  # on 2 threads the first renders of a test process sometimes differ in the 5th digit
+    try:
+        with torch.no_grad():
+            robust = robust(scene, origins, directions, rgb, depth)
+            inliers_only = plain(scene, origins[bad:], directions[bad:], rgb[bad:], depth[bad:])
+            everything = plain(scene, origins, directions, rgb, depth)
+    finally:
+        torch.set_num_threads(threads)
     assert torch.allclose(robust, inliers_only, rtol=1e-5)
     assert everything > 2 * robust

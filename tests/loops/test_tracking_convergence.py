@@ -9,6 +9,8 @@ import sys
 import pytest
 import torch
 
+from conftest import use_field
+
 from mute_slam.components import TSDFRenderer
 from mute_slam.errors import DataError
 from mute_slam.geometry import pixel_rays
@@ -60,7 +62,7 @@ def track(config: TrackingConfig, offset: torch.Tensor, no_velocity: bool = Fals
 def track_result(config: TrackingConfig, offset: torch.Tensor, no_velocity: bool = False) -> tuple[float, int]:
     """(translation error in metres, iterations run)."""
     scene = MuteSLAM(renderer=TSDFRenderer(beta=25.0, learnable_beta=False)).scene
-    scene.field = corner_field
+    use_field(scene, corner_field)
     scene.multimap.add_submap(torch.tensor([[-3.0, -3.0, -1.0], [1.5, 1.5, 3.0]]))
     truth = torch.eye(4)
     truth[:3, 3] = torch.tensor([0.1, -0.1, 0.3])
@@ -122,7 +124,10 @@ def test_fewer_free_space_samples_in_tracking_close_the_same_miss(monkeypatch):
 
     monkeypatch.setattr(sys.modules[__name__], "corner_field", counting_field)
     few = track(TrackingConfig(**FULL, n_stratified=8), offset)
-    assert scene_sizes and all(n % (8 + 8) == 0 and n <= 500 * (8 + 8) for n in scene_sizes)  # 500 rays, 8 + 8
+    # Each render asks for the TSDF at every sample (500 rays, 8 + 8 samples), then for colour where there is weight.
+    tsdf_sizes, color_sizes = scene_sizes[0::2], scene_sizes[1::2]
+    assert tsdf_sizes and all(n % (8 + 8) == 0 and n <= 500 * (8 + 8) for n in tsdf_sizes)
+    assert len(color_sizes) == len(tsdf_sizes) and all(c < t for t, c in zip(tsdf_sizes, color_sizes))
     assert few < 0.6 * offset.norm() and abs(few - full) < 1e-3, (few, full)
 
 
