@@ -50,7 +50,8 @@ class TSDFRenderer(Renderer):
     ) -> None:
         if n_stratified < 1 or n_surface < 0:
             raise DataError(f"need n_stratified >= 1 and n_surface >= 0, got {n_stratified}, {n_surface}")
-        if truncation <= 0 or surface_band <= 0 or far_factor <= 1 or near < 0 or beta <= 0 or not 0 <= color_min_weight < 1:
+        bad_floor = not 0 <= color_min_weight < 1
+        if truncation <= 0 or surface_band <= 0 or far_factor <= 1 or near < 0 or beta <= 0 or bad_floor:
             raise DataError(
                 f"invalid renderer options: truncation={truncation}, surface_band={surface_band}, "
                 f"near={near}, far_factor={far_factor}, beta={beta}, color_min_weight={color_min_weight}"
