@@ -22,9 +22,10 @@ from mute_slam.loops import BundleAdjustmentConfig, MappingConfig, TrackingConfi
 from mute_slam.loops.tracking_loop import TrackingLoop
 from mute_slam.system import MuteSLAM
 
-VARIANTS = {  # name: (lr_translation, lr_rotation)
-    "reference rates 2e-3 / 1e-3": (2e-3, 1e-3),
-    "large rates 1e-2 / 5e-3": (1e-2, 5e-3),
+VARIANTS = {  # name: (lr_translation, lr_rotation, renderer options)
+    "reference rates 2e-3 / 1e-3": (2e-3, 1e-3, {}),
+    "large rates 1e-2 / 5e-3": (1e-2, 5e-3, {}),
+    "colour everywhere": (2e-3, 1e-3, {"color_min_weight": 0.0}),  # the reference rates, colour at every sample
 }
 
 
@@ -43,10 +44,10 @@ class OracleTracking(TrackingLoop):
         return tracked
 
 
-def run(data: SyntheticDataset, tracking: TrackingConfig, mapping_iters: int) -> list[float]:
+def run(data: SyntheticDataset, tracking: TrackingConfig, mapping_iters: int, renderer: dict) -> list[float]:
     torch.manual_seed(0)
     system = MuteSLAM(
-        renderer=TSDFRenderer(n_stratified=32, n_surface=8, beta=25.0),
+        renderer=TSDFRenderer(n_stratified=32, n_surface=8, beta=25.0, **renderer),
         tracking=tracking,
         mapping=MappingConfig(every=5, iters=mapping_iters, rays=2000, first_iters=100, optimise_poses=False),
         bundle_adjustment=BundleAdjustmentConfig(enabled=False),
@@ -62,13 +63,15 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--frames", type=int, default=60, help="frames of the room (default 60)")
     parser.add_argument("--mapping-iters", type=int, default=20, help="mapping iterations every 5 frames")
+    parser.add_argument("--variants", nargs="+", default=list(VARIANTS), choices=list(VARIANTS))
     args = parser.parse_args()
     data = SyntheticDataset("room", frames=200, width=320, height=240, max_frames=args.frames)
     print(f"room 320x240, {args.frames} frames, tracking 10 x 1000 rays, mapping {args.mapping_iters} x 2000 "
           f"every 5 frames, threads {torch.get_num_threads()}")
     print(f"{'variant':32s} {'mean cm':>8s} {'median cm':>10s} {'max cm':>7s}")
-    for name, (lr_t, lr_r) in VARIANTS.items():
-        errors = run(data, TrackingConfig(lr_translation=lr_t, lr_rotation=lr_r), args.mapping_iters)
+    for name in args.variants:
+        lr_t, lr_r, renderer = VARIANTS[name]
+        errors = run(data, TrackingConfig(lr_translation=lr_t, lr_rotation=lr_r), args.mapping_iters, renderer)
         cm = [100 * e for e in errors]
         print(f"{name:32s} {statistics.mean(cm):8.2f} {statistics.median(cm):10.2f} {max(cm):7.2f}")
 
