@@ -51,7 +51,7 @@ VARIANTS: dict[str, dict] = {
     "tracking_stratified_8": {"tracking": {"n_stratified": 8}},
     "mapping_stratified_24": {"mapping": {"n_stratified": 24}},  # ... in mapping and BA
     "mapping_stratified_16": {"mapping": {"n_stratified": 16}},
-    "color_everywhere": {"renderer": {"init_args": {"color_min_weight": 0.0}}},  # colour at every sample, one pass
+    "color_where_weighted": {"renderer": {"init_args": {"color_min_weight": 1e-4}}},  # colour where weight >= 1e-4
 }
 
 # Op categories of the profile, by op-name fragment (first match wins), self CPU time.

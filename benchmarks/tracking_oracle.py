@@ -25,7 +25,7 @@ from mute_slam.system import MuteSLAM
 VARIANTS = {  # name: (lr_translation, lr_rotation, renderer options)
     "reference rates 2e-3 / 1e-3": (2e-3, 1e-3, {}),
     "large rates 1e-2 / 5e-3": (1e-2, 5e-3, {}),
-    "colour everywhere": (2e-3, 1e-3, {"color_min_weight": 0.0}),  # the reference rates, colour at every sample
+    "colour where weighted": (2e-3, 1e-3, {"color_min_weight": 1e-4}),  # the reference rates, colour where w >= 1e-4
 }
 
 

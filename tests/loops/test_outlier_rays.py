@@ -31,7 +31,7 @@ def test_rays_far_off_the_median_error_do_not_count():
     depth[:bad] = 1.2  # measured 80 cm in front of the wall: what a ray into unmapped space looks like
     robust, plain = Objective(default_tracking_losses(), outlier_factor=20.0), Objective(default_tracking_losses())
     threads = torch.get_num_threads()
-    torch.set_num_threads(1)  # on 2 threads the first renders of a test process sometimes differ in the 5th digit
+    torch.set_num_threads(1)  # on 2 threads the first renders of a test process were seen to differ in the 5th digit
     try:
         with torch.no_grad():
             robust = robust(scene, origins, directions, rgb, depth)

@@ -124,10 +124,7 @@ def test_fewer_free_space_samples_in_tracking_close_the_same_miss(monkeypatch):
 
     monkeypatch.setattr(sys.modules[__name__], "corner_field", counting_field)
     few = track(TrackingConfig(**FULL, n_stratified=8), offset)
-    # Each render asks for the TSDF at every sample (500 rays, 8 + 8 samples), then for colour where there is weight.
-    tsdf_sizes, color_sizes = scene_sizes[0::2], scene_sizes[1::2]
-    assert tsdf_sizes and all(n % (8 + 8) == 0 and n <= 500 * (8 + 8) for n in tsdf_sizes)
-    assert len(color_sizes) == len(tsdf_sizes) and all(c < t for t, c in zip(tsdf_sizes, color_sizes))
+    assert scene_sizes and all(n % (8 + 8) == 0 and n <= 500 * (8 + 8) for n in scene_sizes)  # 500 rays, 8 + 8
     assert few < 0.6 * offset.norm() and abs(few - full) < 1e-3, (few, full)
 
 

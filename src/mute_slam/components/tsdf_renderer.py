@@ -29,10 +29,11 @@ class TSDFRenderer(Renderer):
         beta: initial sharpness beta.
         learnable_beta: optimise beta with the decoders (paper: yes; reference TUM config: no).
         perturb: jitter samples uniformly inside their strata (training); off gives strata centres.
-        color_min_weight: colour is queried only at samples whose compositing weight is at least this (the
-            rest add at most this much each to a rendered colour; 12-13 % of the samples on the synthetic
-            room) when the field can query colour alone (:class:`~mute_slam.components.base.Field`); 0 queries
-            colour everywhere, in the one pass it shares with the TSDF.
+        color_min_weight: > 0 queries colour only at samples whose compositing weight is at least this (the
+            rest add at most this much each to a rendered colour; with 1e-4, 12-13 % of the samples on the
+            synthetic room) when the field can query colour alone (:class:`~mute_slam.components.base.Field`);
+            a trade-off (faster, but a worse ATE measured on the room and TUM; see the README). 0, the
+            default, queries colour everywhere, in the one pass it shares with the TSDF.
     """
 
     def __init__(
@@ -46,7 +47,7 @@ class TSDFRenderer(Renderer):
         beta: float = 10.0,
         learnable_beta: bool = True,
         perturb: bool = True,
-        color_min_weight: float = 1e-4,
+        color_min_weight: float = 0.0,
     ) -> None:
         if n_stratified < 1 or n_surface < 0:
             raise DataError(f"need n_stratified >= 1 and n_surface >= 0, got {n_stratified}, {n_surface}")
