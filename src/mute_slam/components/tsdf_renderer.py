@@ -32,8 +32,9 @@ class TSDFRenderer(Renderer):
         color_min_weight: > 0 queries colour only at samples whose compositing weight is at least this (the
             rest add at most this much each to a rendered colour; with 1e-4, 12-13 % of the samples on the
             synthetic room) when the field can query colour alone (:class:`~mute_slam.components.base.Field`);
-            a trade-off (faster, but a worse ATE measured on the room and TUM; see the README). 0, the
-            default, queries colour everywhere, in the one pass it shares with the TSDF.
+            the first frame's mapping still queries colour everywhere (:meth:`Scene.color_everywhere`). A
+            trade-off measured in the README (Benchmarks, Frame time); 0, the default, queries colour
+            everywhere, in the one pass it shares with the TSDF.
     """
 
     def __init__(

@@ -44,13 +44,14 @@ class JointOptimisationLoop(Loop):
     def configure(self, state: SLAMState, objective: Objective, optimiser: MapOptimiser,
                   window: list[FramePixels | Keyframe], iters: int, rays: int, optimise_poses: bool,
                   lr_pose: float, lr_factor: float = 1.0, last_share: float | None = None,
-                  n_stratified: int | None = None) -> None:
+                  n_stratified: int | None = None, color_everywhere: bool = False) -> None:
         """``last_share``: fraction of the rays drawn from the last window entry (the current frame);
-        None splits the rays evenly. ``n_stratified``: free-space samples per ray (None: the renderer's)."""
+        None splits the rays evenly. ``n_stratified``: free-space samples per ray (None: the renderer's).
+        ``color_everywhere``: colour at every sample whatever the renderer's ``color_min_weight``."""
         self.state, self.objective, self.optimiser = state, objective, optimiser
         self.window, self.iters, self.rays, self.last_share = window, iters, rays, last_share
         self.optimise_poses, self.lr_pose, self.lr_factor = optimise_poses, lr_pose, lr_factor
-        self.n_stratified = n_stratified
+        self.n_stratified, self.color_everywhere = n_stratified, color_everywhere
 
     @property
     def done(self) -> bool:
@@ -81,7 +82,8 @@ class JointOptimisationLoop(Loop):
             uv, rgb, depth = source.sample(counts[k], self.state.generator)
             o, d = pixel_rays(uv, source.camera, self._window_pose(k))
             origins.append(o), directions.append(d), rgbs.append(rgb), depths.append(depth)
-        with self.state.scene.stratified_samples(self.n_stratified):
+        scene = self.state.scene
+        with scene.stratified_samples(self.n_stratified), scene.color_everywhere(self.color_everywhere):
             loss = self.objective(self.state.scene, torch.cat(origins), torch.cat(directions), torch.cat(rgbs),
                                   torch.cat(depths))
         if loss is None:

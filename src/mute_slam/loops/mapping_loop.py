@@ -63,4 +63,5 @@ class MappingLoop(JointOptimisationLoop):
             lr_factor=c.first_lr_factor if first else 1.0,
             last_share=c.current_frame_share,
             n_stratified=c.n_stratified,
+            color_everywhere=first,
         )

@@ -106,6 +106,21 @@ class Scene(nn.Module):
             raise DataError(f"{option} must be >= 1, got {count}")
 
     @contextlib.contextmanager
+    def color_everywhere(self, enabled: bool = True):
+        """The renderer queries colour at every sample (``color_min_weight`` 0) while ``enabled``: the first
+        frame's mapping starts from an untrained, saturated TSDF, where the colour loss's pull on it through
+        the low-weight samples is not small."""
+        configured = getattr(self.renderer, "color_min_weight", 0.0)
+        if not enabled or not configured:
+            yield
+            return
+        self.renderer.color_min_weight = 0.0
+        try:
+            yield
+        finally:
+            self.renderer.color_min_weight = configured
+
+    @contextlib.contextmanager
     def stratified_samples(self, count: int | None):
         """The renderer with ``count`` free-space samples per ray (None: as configured; see
         :meth:`check_stratified_samples`)."""
