@@ -32,3 +32,32 @@ def use_field(scene, field) -> None:
     scene.field = field
     scene.tsdf = lambda x: field(x)[0]
     scene.color = lambda x: field(x)[1]
+
+
+def renderer_per_phase(model, frames, read) -> list[tuple[str, int, object]]:
+    """Step ``model`` (a MuteSLAM) through ``frames`` and return ``(phase, frame index, read(renderer))`` at
+    every render, phase one of ``tracking``, ``mapping``, ``bundle adjustment``."""
+    from mute_slam.hooks import SLAMHooks
+
+    phase, seen = [("none", -1)], []
+
+    class Phases(SLAMHooks):
+        def on_tracking_start(self, frame):
+            phase[0] = ("tracking", frame.index)
+
+        def on_mapping_start(self, frame):
+            phase[0] = ("mapping", frame.index)
+
+        def on_bundle_adjustment_start(self, frame):
+            phase[0] = ("bundle adjustment", frame.index)
+
+    renderer, forward = model.scene.renderer, model.scene.renderer.forward
+
+    def recording(*args, **kwargs):
+        seen.append((*phase[0], read(renderer)))
+        return forward(*args, **kwargs)
+
+    renderer.forward = recording
+    for frame in frames:
+        model.step(frame, Phases())
+    return seen

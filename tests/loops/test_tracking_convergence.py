@@ -9,13 +9,12 @@ import sys
 import pytest
 import torch
 
-from conftest import use_field
+from conftest import renderer_per_phase, use_field
 
 from mute_slam.components import TSDFRenderer
 from mute_slam.errors import DataError
 from mute_slam.geometry import pixel_rays
 from mute_slam.data import SyntheticDataset
-from mute_slam.hooks import SLAMHooks
 from mute_slam.loops.config import BundleAdjustmentConfig, MappingConfig, TrackingConfig
 from mute_slam.loops.tracking_loop import TrackingLoop
 from mute_slam.objective import Objective
@@ -144,27 +143,7 @@ def test_each_phase_renders_its_own_free_space_sample_count(tmp_path):
     model = MuteSLAM(renderer=TSDFRenderer(), tracking=TrackingConfig(iters=2, rays=100, n_stratified=8),
                      mapping=MappingConfig(every=1, first_iters=2, iters=2, rays=200, n_stratified=12),
                      bundle_adjustment=BundleAdjustmentConfig(every=2, min_keyframes=1, iters=1, rays=200))
-    phase, seen = ["none"], []
-
-    class Phases(SLAMHooks):
-        def on_tracking_start(self, frame):
-            phase[0] = "tracking"
-
-        def on_mapping_start(self, frame):
-            phase[0] = "mapping"
-
-        def on_bundle_adjustment_start(self, frame):
-            phase[0] = "bundle adjustment"
-
-    renderer, forward = model.scene.renderer, model.scene.renderer.forward
-
-    def recording(*args, **kwargs):
-        seen.append((phase[0], renderer.n_stratified))
-        return forward(*args, **kwargs)
-
-    renderer.forward = recording
-    for i in range(3):
-        model.step(data[i], Phases())
-    counts = {name: {n for p, n in seen if p == name} for name in ("tracking", "mapping", "bundle adjustment")}
+    seen = renderer_per_phase(model, [data[i] for i in range(3)], lambda renderer: renderer.n_stratified)
+    counts = {name: {n for p, _, n in seen if p == name} for name in ("tracking", "mapping", "bundle adjustment")}
     assert counts == {"tracking": {8}, "mapping": {12}, "bundle adjustment": {12}}
-    assert renderer.n_stratified == 32
+    assert model.scene.renderer.n_stratified == 32
