@@ -24,10 +24,13 @@ trainer:
 # Tracking renders 16 free-space samples per ray instead of the renderer's 32 (mapping keeps 32): the pose
 # gradient comes from the samples near the surface. redkitchen 600-699 (benchmarks/frame_time.py, 2 threads):
 # ATE 1.40 -> 1.41 cm, tracking 0.331 -> 0.218 s/frame.
+# Colour (tables + decoder) only at samples with compositing weight >= 1e-4 (the first frame's mapping at every
+# sample): redkitchen 600-999, two seeds, one thread per run, two at a time (suites/color_samples.yaml):
+# ATE 4.32 +- 0.12 -> 4.21 +- 0.05 cm, 1.40 -> 1.03 s/frame, peak RSS 1385 -> 1083 MB.
 model:
   renderer:
     class_path: mute_slam.components.TSDFRenderer
-    init_args: {n_stratified: 32, n_surface: 12, truncation: 0.06, beta: 25.0}
+    init_args: {n_stratified: 32, n_surface: 12, truncation: 0.06, beta: 25.0, color_min_weight: 1.0e-4}
   tracking: {iters: 10, rays: 1000, border: 20, n_stratified: 16}
   mapping: {every: 5, iters: 10, rays: 2000, window: 20, first_iters: 100}
   bundle_adjustment: {enabled: true, every: 20, keyframes: 40, iters: 10, rays: 4000}

@@ -37,7 +37,10 @@ model:
     class_path: mute_slam.components.TSDFRenderer
     # beta starts at 25, not the reference code's 10: at CPU iteration budgets beta 10 leaves a 2 cm
     # rendered-depth bias (measured on the synthetic room) that tracking inherits.
-    init_args: {n_stratified: 32, n_surface: 8, truncation: 0.06, beta: 25.0}
+    # Colour only at samples with compositing weight >= 1e-4 (the first frame's mapping at every sample):
+    # 200 frames, one thread, seeds 0-3 (suites/color_samples.yaml): ATE 1.66 -> 1.65 cm mean, mesh unchanged
+    # (acc / comp 2.64 / 2.22 -> 2.62 / 2.23 cm), 40 frames on 2 threads 0.99 -> 0.76 s/frame.
+    init_args: {n_stratified: 32, n_surface: 8, truncation: 0.06, beta: 25.0, color_min_weight: 1.0e-4}
   tracking: {iters: 10, rays: 1000, n_stratified: 16}
   mapping: {every: 5, iters: 20, rays: 2000, window: 20, first_iters: 100, lr_pose: 2.0e-4}
   bundle_adjustment: {enabled: true, every: 20, keyframes: 40, iters: 10, rays: 4000}
