@@ -69,3 +69,34 @@ def test_submaps_are_added_at_run_time_with_their_own_tables():
     assert small.tsdf_encoder.table is not small.color_encoder.table
     names = {name for name, _ in multi.named_parameters()}
     assert "submaps.1.color_encoder.table" in names
+
+
+def test_a_batch_over_several_submaps_equals_encoding_each_owner_alone():
+    """Features and gradients (tables and points) of a mixed batch, bit for bit against each sub-map encoding
+    its own points on its own, in their original order (the compiled kernel: its sums follow the point order)."""
+    multi = MultiMap(functools.partial(TriPlaneHashEncoder, init_scale=0.5, n_levels=4))
+    for low in (0.0, 1.0, 1.5):
+        multi.add_submap(torch.tensor([[low, 0.0, 0.0], [low + 2.0, 2.0, 2.0]]))
+    x = (torch.rand(3000, 3, generator=torch.Generator().manual_seed(0)) * torch.tensor([4.5, 2.0, 2.0]))
+    owner = multi.route(x)
+    assert set(owner.tolist()) == {-1, 0, 1, 2}
+    weights = torch.randn(3000, multi.feature_dim, generator=torch.Generator().manual_seed(1))
+
+    def grads(encode):
+        multi.zero_grad(set_to_none=True)
+        points = x.clone().requires_grad_()
+        tsdf, color = encode(points)
+        ((tsdf * weights).sum() + (color * weights).square().sum()).backward()
+        return [tsdf.detach(), color.detach(), points.grad] + [p.grad for p in multi.parameters()]
+
+    def each_alone(points):
+        tsdf, color = (points.new_zeros(points.shape[0], multi.feature_dim) for _ in range(2))
+        for k, submap in enumerate(multi.submaps):
+            index = (owner == k).nonzero().squeeze(1)
+            t, c = submap.encode(points[index], ("tsdf", "color"))
+            tsdf, color = tsdf.index_put((index,), t), color.index_put((index,), c)
+        return tsdf, color
+
+    batch, alone = grads(lambda points: multi.encode(points)[:2]), grads(each_alone)
+    assert all(a is not None and torch.equal(a, b) for a, b in zip(batch, alone))
+    assert torch.all(batch[0][owner == -1] == 0) and batch[2][owner == -1].abs().sum() == 0

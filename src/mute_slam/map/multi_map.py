@@ -57,15 +57,25 @@ class MultiMap(nn.Module):
         Points outside every sub-map get zero features and owner -1.
         """
         owner = self.route(x)
-        groups = [(k, (owner == k).nonzero().squeeze(1)) for k in range(len(self.submaps))]
-        groups = [(k, index) for k, index in groups if index.numel()]
-        if len(groups) == 1 and groups[0][1].numel() == x.shape[0]:  # one sub-map owns every point: no scatter
-            return (*self.submaps[groups[0][0]].encode(x, parts), owner)
-        features = [x.new_zeros(x.shape[0], self.feature_dim) for _ in parts]
-        for k, index in groups:
-            encoded = self.submaps[k].encode(x.index_select(0, index), parts)
-            features = [whole.index_copy(0, index, part) for whole, part in zip(features, encoded)]
-        return (*features, owner)
+        counts = torch.bincount(owner + 1, minlength=len(self.submaps) + 1).tolist()  # bin 0: outside all
+        owned = counts[1:]
+        if x.shape[0] and max(owned, default=0) == x.shape[0]:  # one sub-map owns every point: no reordering
+            return (*self.submaps[owned.index(x.shape[0])].encode(x, parts), owner)
+        # Points sorted by owner (stably, so each sub-map sees them in their original order), each sub-map's
+        # run encoded as one slice, then one gather back: two copies of the features whatever the number of
+        # sub-maps, where one scatter per sub-map would copy all of them each time (apartment: 5 sub-maps).
+        order = torch.argsort(owner, stable=True)
+        x_sorted = x.index_select(0, order)
+        blocks: list[list[torch.Tensor]] = [[x.new_zeros(counts[0], self.feature_dim)] for _ in parts]
+        start = counts[0]
+        for k, count in enumerate(counts[1:]):
+            if count:
+                for block, part in zip(blocks, self.submaps[k].encode(x_sorted[start:start + count], parts)):
+                    block.append(part)
+                start += count
+        inverse = torch.empty_like(order)
+        inverse[order] = torch.arange(order.numel(), device=order.device)
+        return (*(torch.cat(block).index_select(0, inverse) for block in blocks), owner)
 
     def observed(self, x: torch.Tensor) -> list[int]:
         """Indices of the sub-maps that encode at least one of the points ``x`` (N, 3)."""
