@@ -10,6 +10,7 @@ Run, e.g.::
     python benchmarks/frame_time.py                                  # demo config, synthetic room, 30 frames
     python benchmarks/frame_time.py --config configs/tum.yaml --root ../shared/data/tum_fr1_xyz_37
     python benchmarks/frame_time.py --frames 60 --variants default no_early_stop --rounds 2
+    python benchmarks/frame_time.py --config configs/synthetic_apartment.yaml --frames 650 --growth 100
 
 The last line is ``seconds per frame: <x>`` of the first variant.
 """
@@ -52,6 +53,7 @@ VARIANTS: dict[str, dict] = {
     "mapping_stratified_24": {"mapping": {"n_stratified": 24}},  # ... in mapping and BA
     "mapping_stratified_16": {"mapping": {"n_stratified": 16}},
     "color_where_weighted": {"renderer": {"init_args": {"color_min_weight": 1e-4}}},  # colour where weight >= 1e-4
+    "color_everywhere": {"renderer": {"init_args": {"color_min_weight": 0.0}}},  # colour at every sample
 }
 
 # Op categories of the profile, by op-name fragment (first match wins), self CPU time.
@@ -110,7 +112,7 @@ def peak_memory_mb() -> float:
     return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
 
 
-def run(config: dict, variant: dict, profile: bool = False) -> dict:
+def run(config: dict, variant: dict, profile: bool = False, growth: int = 0) -> dict:
     torch.manual_seed(0)
     system, dataset = build(config, variant)
     timer = PhaseTimer()
@@ -138,6 +140,10 @@ def run(config: dict, variant: dict, profile: bool = False) -> dict:
               "after_first": statistics.mean(seconds[1:]) if frames > 1 else float("nan"),
               "wall": wall, "phases": phases, "ate_cm": ate * 100, "peak_mb": peak_memory_mb(),
               "iterations": system.slam_loop.tracking.progress.iterations, "submaps": len(state.scene.multimap)}
+    if growth and frames > 2 * growth:  # the first window starts after frame 0 (its 100 mapping iterations)
+        result["first_window"] = statistics.mean(seconds[1:growth + 1])
+        result["last_window"] = statistics.mean(seconds[-growth:])
+        result["growth"] = result["last_window"] / result["first_window"]
     if profiler:
         result["ops"] = op_shares(profiler)
     return result
@@ -147,8 +153,9 @@ def median_times(runs: list[dict]) -> dict:
     """The first run's result with each time replaced by its median over ``runs`` (the rest is deterministic
     for a thread count: ATE, iterations, sub-maps)."""
     result = dict(runs[0])
-    for key in ("s_per_frame", "median", "after_first", "wall"):
-        result[key] = statistics.median(r[key] for r in runs)
+    for key in ("s_per_frame", "median", "after_first", "wall", "first_window", "last_window", "growth"):
+        if key in result:
+            result[key] = statistics.median(r[key] for r in runs)
     result["phases"] = {phase: statistics.median(r["phases"][phase] for r in runs) for phase in runs[0]["phases"]}
     return result
 
@@ -178,6 +185,9 @@ def main() -> None:
                         help="run the variants this many times in turn (A B A B ...) and report each one's median "
                              "times: on a noisy machine one slow stretch then does not decide a comparison")
     parser.add_argument("--no-profile", action="store_true", help="skip the profiled pass")
+    parser.add_argument("--growth", type=int, default=0, metavar="N",
+                        help="also report s/frame over frames 1..N and over the last N frames, and their ratio "
+                             "(does the frame time stay flat as the map grows?)")
     args = parser.parse_args()
     torch.set_num_threads(args.threads)
     config = yaml.safe_load(args.config.read_text())
@@ -187,7 +197,8 @@ def main() -> None:
         data["root"] = args.root
     print(f"{args.config.name}, {args.frames} frames, {torch.get_num_threads()} threads")
     cpp_kernel.load()  # a first build (about 30 s) must not count as frame 0, as in fit's on_fit_start
-    rounds = [{name: run(config, VARIANTS[name]) for name in args.variants} for _ in range(max(1, args.rounds))]
+    rounds = [{name: run(config, VARIANTS[name], growth=args.growth) for name in args.variants}
+              for _ in range(max(1, args.rounds))]
     results = {name: median_times([r[name] for r in rounds]) for name in args.variants}
     if len(rounds) > 1:
         print(f"times: median of {len(rounds)} rounds; s/frame per round: " + "; ".join(
@@ -200,6 +211,9 @@ def main() -> None:
             ("s/frame after frame 0", "after_first", "{:.3f}"),
             ("ATE RMSE cm", "ate_cm", "{:.2f}"), ("peak resident MB", "peak_mb", "{:.0f}"),
             ("tracking iterations", "iterations", "{:d}"), ("sub-maps", "submaps", "{:d}")]
+    if "growth" in results[names[0]]:
+        rows += [(f"s/frame frames 1-{args.growth}", "first_window", "{:.3f}"),
+                 (f"s/frame last {args.growth} frames", "last_window", "{:.3f}"), ("  last / first", "growth", "{:.2f}")]
     for label, key, fmt in rows:
         print(f"{label:36s}" + "".join(f"{fmt.format(results[n][key]):>{width}s}" for n in names))
     for phase in results[names[0]]["phases"]:
