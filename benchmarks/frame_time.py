@@ -213,7 +213,8 @@ def main() -> None:
             ("tracking iterations", "iterations", "{:d}"), ("sub-maps", "submaps", "{:d}")]
     if "growth" in results[names[0]]:
         rows += [(f"s/frame frames 1-{args.growth}", "first_window", "{:.3f}"),
-                 (f"s/frame last {args.growth} frames", "last_window", "{:.3f}"), ("  last / first", "growth", "{:.2f}")]
+                 (f"s/frame last {args.growth} frames", "last_window", "{:.3f}"),
+                 ("  last / first", "growth", "{:.2f}")]
     for label, key, fmt in rows:
         print(f"{label:36s}" + "".join(f"{fmt.format(results[n][key]):>{width}s}" for n in names))
     for phase in results[names[0]]["phases"]:

@@ -39,7 +39,7 @@ model:
     # rendered-depth bias (measured on the synthetic room) that tracking inherits.
     # Colour only at samples with compositing weight >= 1e-4 (the first frame's mapping at every sample):
     # 200 frames, one thread, seeds 0-3 (suites/color_samples.yaml): ATE 1.66 -> 1.65 cm mean, mesh unchanged
-    # (acc / comp 2.64 / 2.22 -> 2.62 / 2.23 cm), 40 frames on 2 threads 0.99 -> 0.76 s/frame.
+    # (acc / comp 2.64 / 2.22 -> 2.62 / 2.23 cm); 40 frames on 2 threads (frame_time.py) 0.80 -> 0.71 s/frame.
     init_args: {n_stratified: 32, n_surface: 8, truncation: 0.06, beta: 25.0, color_min_weight: 1.0e-4}
   tracking: {iters: 10, rays: 1000, n_stratified: 16}
   mapping: {every: 5, iters: 20, rays: 2000, window: 20, first_iters: 100, lr_pose: 2.0e-4}

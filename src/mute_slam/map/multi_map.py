@@ -68,7 +68,7 @@ class MultiMap(nn.Module):
         x_sorted = x.index_select(0, order)
         blocks: list[list[torch.Tensor]] = [[x.new_zeros(counts[0], self.feature_dim)] for _ in parts]
         start = counts[0]
-        for k, count in enumerate(counts[1:]):
+        for k, count in enumerate(owned):
             if count:
                 for block, part in zip(blocks, self.submaps[k].encode(x_sorted[start:start + count], parts)):
                     block.append(part)
