@@ -25,6 +25,8 @@ trainer:
 # Tracking renders 16 free-space samples per ray instead of the renderer's 32 (mapping keeps 32): the pose
 # gradient comes from the samples near the surface. fr1/xyz sample, 2 seeds: ATE 1.26 +- 0.11 cm with 32,
 # 1.06 +- 0.15 with 16 (suites/tracking_samples.yaml); tracking 2.03 -> 1.14 s/frame (benchmarks/frame_time.py).
+# Colour at every sample (color_min_weight 0): over six seeds, one thread, ATE 1.10 cm mean against 1.14 with
+# colour only where weight >= 1e-4, which is 14 % faster (suites/color_samples.yaml; README, Frame time).
 model:
   renderer:
     class_path: mute_slam.components.TSDFRenderer
