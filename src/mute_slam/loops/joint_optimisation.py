@@ -84,7 +84,7 @@ class JointOptimisationLoop(Loop):
             origins.append(o), directions.append(d), rgbs.append(rgb), depths.append(depth)
         scene = self.state.scene
         with scene.stratified_samples(self.n_stratified), scene.color_everywhere(self.color_everywhere):
-            loss = self.objective(self.state.scene, torch.cat(origins), torch.cat(directions), torch.cat(rgbs),
+            loss = self.objective(scene, torch.cat(origins), torch.cat(directions), torch.cat(rgbs),
                                   torch.cat(depths))
         if loss is None:
             return

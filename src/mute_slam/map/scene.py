@@ -105,34 +105,28 @@ class Scene(nn.Module):
         if count < 1:
             raise DataError(f"{option} must be >= 1, got {count}")
 
-    @contextlib.contextmanager
-    def color_everywhere(self, enabled: bool = True):
+    def color_everywhere(self, enabled: bool = True) -> contextlib.AbstractContextManager:
         """The renderer queries colour at every sample (``color_min_weight`` 0) while ``enabled``: the first
         frame's mapping starts from an untrained, saturated TSDF, where the colour loss's pull on it through
         the low-weight samples is not small."""
-        configured = getattr(self.renderer, "color_min_weight", 0.0)
-        if not enabled or not configured:
-            yield
-            return
-        self.renderer.color_min_weight = 0.0
-        try:
-            yield
-        finally:
-            self.renderer.color_min_weight = configured
+        if not enabled or not getattr(self.renderer, "color_min_weight", 0.0):
+            return contextlib.nullcontext()
+        return self._renderer_option("color_min_weight", 0.0)
 
-    @contextlib.contextmanager
-    def stratified_samples(self, count: int | None):
+    def stratified_samples(self, count: int | None) -> contextlib.AbstractContextManager:
         """The renderer with ``count`` free-space samples per ray (None: as configured; see
         :meth:`check_stratified_samples`)."""
-        if count is None:
-            yield
-            return
-        configured = self.renderer.n_stratified
-        self.renderer.n_stratified = count
+        return contextlib.nullcontext() if count is None else self._renderer_option("n_stratified", count)
+
+    @contextlib.contextmanager
+    def _renderer_option(self, name: str, value):
+        """The renderer's attribute ``name`` set to ``value`` for the block, restored afterwards."""
+        configured = getattr(self.renderer, name)
+        setattr(self.renderer, name, value)
         try:
             yield
         finally:
-            self.renderer.n_stratified = configured
+            setattr(self.renderer, name, configured)
 
     def tracking_view(self) -> Scene:
         """The scene for a tracker that runs beside the mapper: the hash tables are shared (large; the mapper's
