@@ -43,8 +43,9 @@ def matrix_to_quaternion(m: torch.Tensor) -> torch.Tensor:
 
 
 def pose_to_params(pose: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
-    """(quaternion (4,), translation (3,)) of a camera-to-world pose (4, 4): the paper's 7-D pose vector."""
-    return matrix_to_quaternion(pose[:3, :3]), pose[:3, 3].clone()
+    """(quaternions (..., 4), translations (..., 3)) of camera-to-world poses (..., 4, 4): the paper's 7-D pose
+    vector."""
+    return matrix_to_quaternion(pose[..., :3, :3]), pose[..., :3, 3].clone()
 
 
 def params_to_pose(q: torch.Tensor, t: torch.Tensor) -> torch.Tensor:
@@ -80,10 +81,20 @@ def pixel_rays(
     Directions have unit camera-z, so a point at parameter z lies at depth z. ``pose`` may be (4, 4) or
     one pose per pixel (N, 4, 4).
     """
-    local = torch.stack(
+    return world_rays(camera_directions(uv, camera), pose)
+
+
+def camera_directions(uv: torch.Tensor, camera: Camera) -> torch.Tensor:
+    """Camera-frame directions (N, 3) with unit z of pixels ``uv`` (N, 2) (column, row)."""
+    return torch.stack(
         [(uv[:, 0].float() - camera.cx) / camera.fx, (uv[:, 1].float() - camera.cy) / camera.fy, torch.ones(len(uv), device=uv.device)],
         dim=-1,
     )
+
+
+def world_rays(local: torch.Tensor, pose: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+    """World origins and directions (N, 3) of camera-frame directions ``local`` (N, 3) from ``pose`` (4, 4) or
+    one pose per direction (N, 4, 4)."""
     if pose.dim() == 2:
         return pose[:3, 3].expand_as(local), local @ pose[:3, :3].T
     return pose[:, :3, 3], (pose[:, :3, :3] @ local[..., None]).squeeze(-1)

@@ -166,3 +166,38 @@ def test_tsdf_and_colour_tables_in_one_pass_equal_two_separate_lookups(cls):
     scale = float(apart[4].abs().max())
     assert torch.allclose(together[4], apart[4], rtol=1e-4, atol=1e-5 * scale)  # point gradient: one sum of both
     assert float(together[0][-1].abs().sum()) == 0.0
+
+
+@pytest.mark.parametrize("cls", [TriPlaneHashEncoder, GridHashEncoder])
+def test_table_and_point_gradients_in_one_pass_equal_the_separate_passes(cls):
+    # Mapping with poses needs both gradients; the compiled kernel computes them in one pass over the corners,
+    # tracking (point gradient only) and a fixed-pose map update (tables only) in their own passes.
+    if not cpp_kernel.available():
+        pytest.skip(f"compiled kernel unavailable: {cpp_kernel.failure()}")
+    torch.manual_seed(6)
+    encoder = cls(BOX, backend="cpp", init_scale=0.5)
+    x = torch.cat([_points(5000, seed=3), BOX[1][None] + 0.1, BOX[0][None] - 0.2])  # two points outside
+    weight = torch.randn(x.shape[0], encoder.out_dim, generator=torch.Generator().manual_seed(9))
+
+    def grads(table: bool, points: bool):
+        encoder.table.requires_grad_(table)
+        p = x.clone().requires_grad_(points)
+        wanted = [t for t, want in ((encoder.table, table), (p, points)) if want]
+        try:
+            return torch.autograd.grad((encoder(p) * weight).sum(), wanted)
+        finally:
+            encoder.table.requires_grad_(True)
+
+    table_grad, point_grad = grads(True, True)
+    (table_alone,), (points_alone,) = grads(True, False), grads(False, True)
+    assert torch.equal(table_grad, table_alone)  # the same scatter, in the same order
+    scale = float(points_alone.abs().max())
+    assert torch.allclose(point_grad, points_alone, rtol=1e-5, atol=1e-6 * scale)  # the same terms, summed in blocks
+    assert float(point_grad[-2:].abs().sum()) == 0.0 and float(table_grad.abs().sum()) > 0
+    threads = torch.get_num_threads()
+    try:
+        torch.set_num_threads(1 if threads > 1 else 2)
+        other = grads(True, True)
+    finally:
+        torch.set_num_threads(threads)
+    assert torch.equal(other[0], table_grad) and torch.equal(other[1], point_grad)  # independent of the thread count

@@ -15,7 +15,8 @@
 // Forward and the table gradient run level-major (one level's rows stay in cache); each (level, sub-grid)
 // job of the table gradient owns a disjoint slice of the gradient, so no atomics are needed. The point
 // gradient runs level-major inside chunks of points that each thread owns, so its sums do not depend on the
-// thread count.
+// thread count. Where both gradients are needed (mapping with poses) one pass serves both (fused_backward_impl).
+// Every pass tests each point's coordinates once (inside_mask), not once per level.
 #include <torch/extension.h>
 #include <omp.h>
 #include <xmmintrin.h>
@@ -78,6 +79,15 @@ inline bool inside(const float* u, int64_t PD) {
   return true;
 }
 
+// inside() of every point, once: the passes below visit each point once per level (and sub-grid), and the
+// NaN-safe comparisons cost about as much as a corner lookup there.
+std::vector<char> inside_mask(const float* coords, int64_t N, int64_t PD) {
+  std::vector<char> in(N);
+#pragma omp parallel for schedule(static)
+  for (int64_t n = 0; n < N; ++n) in[n] = inside(coords + n * PD, PD);
+  return in;
+}
+
 std::vector<Level> make_levels(const torch::Tensor& resolution, const torch::Tensor& offset,
                                const torch::Tensor& size, int D) {
   auto r = resolution.accessor<int64_t, 1>();
@@ -123,6 +133,7 @@ void forward_impl(const std::vector<const float*>& tables, const float* coords, 
                   int64_t N, int64_t P, int64_t E, const std::vector<Level>& levels) {
   const int64_t L = levels.size(), G = tables.size();
   const int64_t chunks = (N + kChunk - 1) / kChunk;
+  const std::vector<char> in = inside_mask(coords, N, P * D);
 #pragma omp parallel
   {
     flush_denormals();
@@ -135,8 +146,7 @@ void forward_impl(const std::vector<const float*>& tables, const float* coords, 
         float weight[1 << D], frac[D];
         for (int64_t n = c * kChunk; n < end; ++n) {
           float acc[2][F] = {{0.f}};
-          const bool in = inside(coords + n * P * D, P * D);
-          for (int64_t p = 0; in && p < P; ++p) {
+          for (int64_t p = 0; in[n] && p < P; ++p) {
             corners<D>(coords + (n * P + p) * D, lv, index, weight, frac);
             for (int64_t g = 0; g < G; ++g) {
               const float* base = tables[g] + (p * E + lv.offset) * F;
@@ -219,6 +229,7 @@ void table_backward_impl(const std::vector<const float*>& grad_levels, const flo
                          const std::vector<float*>& grad_tables, int64_t N, int64_t P, int64_t E,
                          const std::vector<Level>& levels) {
   const int64_t L = levels.size(), G = grad_tables.size();
+  const std::vector<char> in = inside_mask(coords, N, P * D);
 #pragma omp parallel
   {
     flush_denormals();
@@ -229,7 +240,7 @@ void table_backward_impl(const std::vector<const float*>& grad_levels, const flo
       int64_t index[1 << D];
       float weight[1 << D], frac[D];
       for (int64_t n = 0; n < N; ++n) {
-        if (!inside(coords + n * P * D, P * D)) continue;
+        if (!in[n]) continue;
         corners<D>(coords + (n * P + p) * D, lv, index, weight, frac);
         for (int64_t g = 0; g < G; ++g) {
           if (!grad_tables[g]) continue;
@@ -242,6 +253,73 @@ void table_backward_impl(const std::vector<const float*>& grad_levels, const flo
         }
       }
     }
+  }
+}
+
+// Table and point gradients in one pass, where both are needed (mapping with poses): one job per (sub-grid,
+// block of levels), so a job still owns disjoint slices of every table gradient, and it reads each corner row
+// once for both gradients (the separate passes compute every corner twice). Levels are dealt to the blocks
+// round-robin, so every block gets one of the finest (slowest) levels. A job adds its levels' point gradient
+// into its own plane of `partial` (kBlocks, P, N, D); the blocks are summed in order afterwards, so the result
+// does not depend on the thread count.
+constexpr int64_t kBlocks = 4;
+
+template <int D, int F>
+void fused_backward_impl(const std::vector<const float*>& grad_levels, const std::vector<const float*>& tables,
+                         const float* coords, const std::vector<float*>& grad_tables, float* partial,
+                         float* grad_coords, int64_t N, int64_t P, int64_t E, const std::vector<Level>& levels) {
+  const int64_t L = levels.size(), G = tables.size();
+  const std::vector<char> in = inside_mask(coords, N, P * D);
+#pragma omp parallel
+  {
+    flush_denormals();
+#pragma omp for schedule(dynamic)
+    for (int64_t job = 0; job < kBlocks * P; ++job) {
+      const int64_t b = job / P, p = job % P;
+      float* sums = partial + (b * P + p) * N * D;
+      int64_t index[1 << D];
+      float weight[1 << D], frac[D];
+      for (int64_t l = L - 1 - b; l >= 0; l -= kBlocks) {
+        const Level lv = levels[l];
+        const float scale = static_cast<float>(lv.resolution - 1);
+        for (int64_t n = 0; n < N; ++n) {
+          if (!in[n]) continue;
+          corners<D>(coords + (n * P + p) * D, lv, index, weight, frac);
+          float level_grad[D] = {0.f};
+          for (int64_t g = 0; g < G; ++g) {
+            const float* go = grad_levels[g] + (l * N + n) * F;
+            const float* rows = tables[g] + (p * E + lv.offset) * F;
+            float* grad_rows = grad_tables[g] ? grad_tables[g] + (p * E + lv.offset) * F : nullptr;
+            for (int k = 0; k < (1 << D); ++k) {
+              const float* row = rows + index[k] * F;
+              float dot = 0.f;
+              for (int f = 0; f < F; ++f) dot += go[f] * row[f];
+              if (grad_rows) {
+                float* grad_row = grad_rows + index[k] * F;
+                for (int f = 0; f < F; ++f) grad_row[f] += weight[k] * go[f];
+              }
+              for (int d = 0; d < D; ++d) {
+                float dw = ((k >> d) & 1) ? dot : -dot;
+                for (int e = 0; e < D; ++e)
+                  if (e != d) dw *= ((k >> e) & 1) ? frac[e] : 1.f - frac[e];
+                level_grad[d] += dw;
+              }
+            }
+          }
+          float* sum = sums + n * D;
+          for (int d = 0; d < D; ++d) sum[d] += scale * level_grad[d];
+        }
+      }
+    }
+    // grad_coords (N, P, D): the blocks' sums, added in block order.
+#pragma omp for schedule(static)
+    for (int64_t n = 0; n < N; ++n)
+      for (int64_t p = 0; p < P; ++p)
+        for (int d = 0; d < D; ++d) {
+          float total = 0.f;
+          for (int64_t b = 0; b < kBlocks; ++b) total += partial[((b * P + p) * N + n) * D + d];
+          grad_coords[(n * P + p) * D + d] = total;
+        }
   }
 }
 
@@ -303,7 +381,8 @@ std::vector<torch::Tensor> backward(std::vector<torch::Tensor> grad_outs, std::v
   std::vector<const float*> grad_ptrs, table_ptrs, level_ptrs;
   std::vector<float*> grad_table_ptrs;
   std::vector<torch::Tensor> results, grad_levels;
-  bool any_table = false;
+  const bool any_table = std::find(need_tables.begin(), need_tables.end(), true) != need_tables.end();
+  const bool fused = any_table && need_coords;  // both gradients in one pass (fused_backward_impl)
   for (size_t g = 0; g < tables.size(); ++g) {
     check_inputs(tables[g], coords);
     tables[g] = tables[g].contiguous();
@@ -313,17 +392,23 @@ std::vector<torch::Tensor> backward(std::vector<torch::Tensor> grad_outs, std::v
     results.push_back(need_tables[g] ? torch::zeros_like(tables[g]) : torch::Tensor());
     grad_table_ptrs.push_back(need_tables[g] ? results.back().data_ptr<float>() : nullptr);
     // Level-major copy of the output gradient for the table pass (one transpose instead of L * P strided reads).
-    grad_levels.push_back(need_tables[g] ? torch::empty({L, N, F}, grad_outs[g].options()) : torch::Tensor());
-    level_ptrs.push_back(need_tables[g] ? grad_levels.back().data_ptr<float>() : nullptr);
-    any_table = any_table || need_tables[g];
+    const bool level_copy = need_tables[g] || fused;
+    grad_levels.push_back(level_copy ? torch::empty({L, N, F}, grad_outs[g].options()) : torch::Tensor());
+    level_ptrs.push_back(level_copy ? grad_levels.back().data_ptr<float>() : nullptr);
   }
   torch::Tensor grad_coords = need_coords ? torch::empty_like(coords) : torch::Tensor();
+  torch::Tensor partial = fused ? torch::zeros({kBlocks, P, N, D}, coords.options()) : torch::Tensor();
   {
     pybind11::gil_scoped_release release;
     for (size_t g = 0; g < tables.size(); ++g)
-      if (need_tables[g]) level_major(grad_ptrs[g], grad_levels[g].data_ptr<float>(), N, L, F);
+      if (level_ptrs[g]) level_major(grad_ptrs[g], grad_levels[g].data_ptr<float>(), N, L, F);
     dispatch(D, F, [&](auto d, auto f) {
       constexpr int kD = decltype(d)::value, kF = decltype(f)::value;
+      if (fused) {
+        fused_backward_impl<kD, kF>(level_ptrs, table_ptrs, coords.data_ptr<float>(), grad_table_ptrs,
+                                    partial.data_ptr<float>(), grad_coords.data_ptr<float>(), N, P, E, levels);
+        return;
+      }
       if (any_table)
         table_backward_impl<kD, kF>(level_ptrs, coords.data_ptr<float>(), grad_table_ptrs, N, P, E, levels);
       if (need_coords)

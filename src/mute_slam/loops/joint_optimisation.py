@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import torch
 
-from mute_slam.geometry import params_to_pose, pixel_rays, pose_to_params
+from mute_slam.geometry import camera_directions, params_to_pose, pose_to_params, world_rays
 from mute_slam.hooks import PhaseResult
 from mute_slam.keyframes import Keyframe, valid_pixels
 from mute_slam.loops.base import Loop
@@ -59,33 +59,39 @@ class JointOptimisationLoop(Loop):
 
     def reset(self) -> None:
         super().reset()
-        poses = [self.state.trajectory.pose(source.index) for source in self.window]
-        self.fixed = [k == 0 or not self.optimise_poses or source.index == 0 for k, source in enumerate(self.window)]
-        self.params = [None if fixed else [p.requires_grad_() for p in pose_to_params(pose)]
-                       for pose, fixed in zip(poses, self.fixed)]
-        self.poses = poses
-        free = [p for pair in self.params if pair for p in pair]
-        self.pose_optimizer = make_adam(free, lr=self.lr_pose) if free else None
+        self.poses = torch.stack([self.state.trajectory.pose(source.index) for source in self.window])
+        fixed = [k == 0 or not self.optimise_poses or source.index == 0 for k, source in enumerate(self.window)]
+        # The free poses are one (K, 4) quaternion and one (K, 3) translation leaf: Adam is element-wise, so this
+        # steps them as one tensor per pose would, in a few ops where per-pose tensors cost a few hundred per
+        # iteration in a window of 20 (and 40 in BA).
+        self.free = torch.tensor([k for k, f in enumerate(fixed) if not f], dtype=torch.long, device=self.poses.device)
+        self.pose_params = [p.requires_grad_() for p in pose_to_params(self.poses[self.free])] if len(self.free) else []
+        self.pose_optimizer = make_adam(self.pose_params, lr=self.lr_pose) if self.pose_params else None
         self.optimiser.scale_lr(self.lr_factor)
         self.losses: list[float] = []
 
-    def _window_pose(self, k: int) -> torch.Tensor:
-        return self.poses[k] if self.params[k] is None else params_to_pose(*self.params[k])
+    def _window_poses(self) -> torch.Tensor:
+        """(K, 4, 4) poses of the window, the free ones from their parameters (differentiable)."""
+        if not self.pose_params:
+            return self.poses
+        return self.poses.index_put((self.free,), params_to_pose(*self.pose_params))
 
     def advance(self) -> None:
         counts = [max(1, self.rays // len(self.window))] * len(self.window)
         if self.last_share is not None and len(self.window) > 1:
             last = int(self.rays * self.last_share)
             counts = [max(1, (self.rays - last) // (len(self.window) - 1))] * (len(self.window) - 1) + [last]
-        origins, directions, rgbs, depths = [], [], [], []
+        local, rgbs, depths = [], [], []
         for k, source in enumerate(self.window):
             uv, rgb, depth = source.sample(counts[k], self.state.generator)
-            o, d = pixel_rays(uv, source.camera, self._window_pose(k))
-            origins.append(o), directions.append(d), rgbs.append(rgb), depths.append(depth)
+            local.append(camera_directions(uv, source.camera)), rgbs.append(rgb), depths.append(depth)
+        device = self.poses.device
+        source_of_ray = torch.repeat_interleave(torch.arange(len(self.window), device=device),
+                                                torch.tensor(counts, device=device))
+        origins, directions = world_rays(torch.cat(local), self._window_poses()[source_of_ray])
         scene = self.state.scene
         with scene.stratified_samples(self.n_stratified), scene.color_everywhere(self.color_everywhere):
-            loss = self.objective(scene, torch.cat(origins), torch.cat(directions), torch.cat(rgbs),
-                                  torch.cat(depths))
+            loss = self.objective(scene, origins, directions, torch.cat(rgbs), torch.cat(depths))
         if loss is None:
             return
         self.losses.append(float(loss.detach()))
@@ -99,8 +105,9 @@ class JointOptimisationLoop(Loop):
 
     def on_run_end(self) -> PhaseResult:
         self.optimiser.scale_lr(1.0 / self.lr_factor)
-        with torch.no_grad():
-            for k, source in enumerate(self.window):
-                if self.params[k] is not None:
-                    self.state.trajectory.update(source.index, self._window_pose(k).detach())
+        if self.pose_params:
+            with torch.no_grad():
+                poses = self._window_poses()
+                for k in self.free.tolist():
+                    self.state.trajectory.update(self.window[k].index, poses[k].clone())
         return PhaseResult(self.losses, self.iteration, self.seconds)
