@@ -72,6 +72,17 @@ inline void corners(const float* u, const Level& lv, int64_t* index, float* weig
   }
 }
 
+// grad += dot * d weight_k / d frac: on axis d, the other axes' factors, signed by corner k's bit on axis d.
+template <int D>
+inline void add_weight_grad(int k, float dot, const float* frac, float* grad) {
+  for (int d = 0; d < D; ++d) {
+    float dw = ((k >> d) & 1) ? dot : -dot;
+    for (int e = 0; e < D; ++e)
+      if (e != d) dw *= ((k >> e) & 1) ? frac[e] : 1.f - frac[e];
+    grad[d] += dw;
+  }
+}
+
 // Whether all P * D coordinates of a point are in [0, 1] (NaN is outside).
 inline bool inside(const float* u, int64_t PD) {
   for (int64_t i = 0; i < PD; ++i)
@@ -202,13 +213,7 @@ void coords_backward_impl(const std::vector<const float*>& grad_outs, const std:
                 const float* row = rows + index[k] * F;
                 float dot = 0.f;
                 for (int f = 0; f < F; ++f) dot += go[f] * row[f];
-                // d weight_k / d frac_d: the other axes' factors, signed by the corner's bit on axis d.
-                for (int d = 0; d < D; ++d) {
-                  float dw = ((k >> d) & 1) ? dot : -dot;
-                  for (int e = 0; e < D; ++e)
-                    if (e != d) dw *= ((k >> e) & 1) ? frac[e] : 1.f - frac[e];
-                  level_grad[d] += dw;
-                }
+                add_weight_grad<D>(k, dot, frac, level_grad);
               }
             }
             float* sum = sums.data() + ((n - start) * P + p) * D;
@@ -298,12 +303,7 @@ void fused_backward_impl(const std::vector<const float*>& grad_levels, const std
                 float* grad_row = grad_rows + index[k] * F;
                 for (int f = 0; f < F; ++f) grad_row[f] += weight[k] * go[f];
               }
-              for (int d = 0; d < D; ++d) {
-                float dw = ((k >> d) & 1) ? dot : -dot;
-                for (int e = 0; e < D; ++e)
-                  if (e != d) dw *= ((k >> e) & 1) ? frac[e] : 1.f - frac[e];
-                level_grad[d] += dw;
-              }
+              add_weight_grad<D>(k, dot, frac, level_grad);
             }
           }
           float* sum = sums + n * D;
