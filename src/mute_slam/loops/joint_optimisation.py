@@ -60,11 +60,11 @@ class JointOptimisationLoop(Loop):
     def reset(self) -> None:
         super().reset()
         self.poses = torch.stack([self.state.trajectory.pose(source.index) for source in self.window])
-        fixed = [k == 0 or not self.optimise_poses or source.index == 0 for k, source in enumerate(self.window)]
         # The free poses are one (K, 4) quaternion and one (K, 3) translation leaf: Adam is element-wise, so this
         # steps them as one tensor per pose would, in a few ops where per-pose tensors cost a few hundred per
         # iteration in a window of 20 (and 40 in BA).
-        self.free = torch.tensor([k for k, f in enumerate(fixed) if not f], dtype=torch.long, device=self.poses.device)
+        free = [k for k, source in enumerate(self.window) if k > 0 and self.optimise_poses and source.index != 0]
+        self.free = torch.tensor(free, dtype=torch.long, device=self.poses.device)
         self.pose_params = [p.requires_grad_() for p in pose_to_params(self.poses[self.free])] if len(self.free) else []
         self.pose_optimizer = make_adam(self.pose_params, lr=self.lr_pose) if self.pose_params else None
         self.optimiser.scale_lr(self.lr_factor)
