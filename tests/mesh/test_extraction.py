@@ -101,3 +101,23 @@ def test_a_ghost_surface_behind_the_wall_is_dropped(system, ghosts):
         assert on_wall.all()  # only the wall the camera saw
     else:
         assert (np.abs(z - 2.08) < 1e-3).sum() > 1000  # without the check, marching cubes meshes both
+
+
+def doubled_field(x: torch.Tensor):
+    """The wall twice, as drifted poses leave it: at z = 2.01 and again 4 cm behind, at 2.05, with the
+    ghost crossing (TSDF rising from negative to positive) between them at 2.032."""
+    z = x[:, 2]
+    tsdf = torch.where(z < 2.021, 2.01 - z, torch.where(z < 2.041, z - 2.032, 2.05 - z))
+    return (tsdf / TRUNCATION).clamp(-1, 1), plane_field(x)[1]
+
+
+def test_both_copies_of_a_doubled_wall_stay_and_the_ghost_between_them_goes(system):
+    # A step of one voxel toward the camera from the rear copy (2.05 -> 2.03) lands behind the ghost, in
+    # negative TSDF: a free-space test there drops the rear copy; the faces' orientation does not.
+    system.scene.field = doubled_field
+    z = extract_mesh(system, voxel=0.02, observed_radius=0.1, ghosts="drop").merged.vertices[:, 2]
+    assert (np.abs(z - 2.01) < 2e-3).sum() > 1000
+    assert (np.abs(z - 2.049) < 2e-3).sum() > 1000
+    assert not (np.abs(z - 2.031) < 5e-3).any()
+    kept = extract_mesh(system, voxel=0.02, observed_radius=0.1, ghosts="keep").merged.vertices[:, 2]
+    assert (np.abs(kept - 2.031) < 5e-3).sum() > 1000  # marching cubes did find the ghost

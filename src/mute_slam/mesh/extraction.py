@@ -56,18 +56,18 @@ def whole_cubes(known: torch.Tensor) -> torch.Tensor:
     return cubes
 
 
-def facing_faces(scene: Scene, verts: np.ndarray, faces: np.ndarray, seen: torch.Tensor, keyframes, trajectory,
-                 step: float, chunk: int) -> np.ndarray:
-    """Faces whose vertices (two of three or all) have free space ``step`` metres toward some camera that saw
-    the surface there (the keyframes of the 8 nearest depth points). Behind an observed surface the TSDF is
-    unconstrained, and where the decoder lets it rise back to positive, marching cubes finds a second, ghost
-    surface facing away from the cameras: one step toward any of them from it lies inside the solid."""
+def facing_faces(verts: np.ndarray, faces: np.ndarray, seen: torch.Tensor, keyframes, trajectory) -> np.ndarray:
+    """Faces whose vertices (two of three or all) face some camera that saw the surface there (the keyframes
+    of the 8 nearest depth points). Marching cubes winds each face toward rising TSDF, out of the solid;
+    behind an observed surface the TSDF is unconstrained, and where the decoder lets it rise back to
+    positive, marching cubes finds a second, ghost surface that faces away from every such camera. The test
+    is local to the face's cube: where drifted poses doubled a surface, both copies face the cameras and
+    stay, and only the ghost crossing between them goes."""
+    normals = torch.from_numpy(trimesh.Trimesh(verts, faces, process=False).vertex_normals.copy()).float()
     points = torch.from_numpy(verts).float()
     toward = viewers(points, seen, keyframes, trajectory) - points[:, None]
-    ahead = points[:, None] + step * toward / toward.norm(dim=2, keepdim=True).clamp_min(1e-9)
-    tsdf = _query(scene, ahead.reshape(-1, 3), chunk, colour=False).cpu().reshape(len(points), -1)
-    free = (tsdf > 0).any(dim=1).numpy()
-    return faces[free[faces].sum(1) >= 2]
+    facing = ((toward * normals[:, None]).sum(2) > 0).any(dim=1).numpy()
+    return faces[facing[faces].sum(1) >= 2]
 
 
 def extract_mesh(state: SLAMState, voxel: float = 0.02, observed_radius: float | None = None,
@@ -116,7 +116,7 @@ def extract_mesh(state: SLAMState, voxel: float = 0.02, observed_radius: float |
         verts, faces, _, _ = marching_cubes(volume.numpy(), level=0.0, spacing=(voxel,) * 3, mask=mask.numpy())
         verts = verts + origin.numpy()
         if ghosts == "drop":
-            faces = facing_faces(scene, verts, faces, seen, keyframes, trajectory, voxel, chunk)
+            faces = facing_faces(verts, faces, seen, keyframes, trajectory)
             used = np.unique(faces)
             verts, faces = verts[used], np.searchsorted(used, faces)
             if not len(faces):
