@@ -9,6 +9,11 @@ accuracy (prediction -> truth) and completion (truth -> prediction) as mean, qua
 far share, the error is floaters, not surface placement. The first line is the metrics' floor at this sample
 count: the ground truth against a second sample of itself (a perfect mesh scores that, not 0: the mean
 distance to the nearest of N random surface points is about 1 / (2 sqrt(N / area))).
+
+Depth L1 is split into the pixels the mesh misses (they count with depth 0, so a hole costs its whole depth)
+and those it hits. With the run's checkpoint, the ground-truth points the mesh misses are binned by their
+distance to the nearest keyframe depth point: far from every one means no keyframe saw that surface (hidden
+surfaces that the culling's 6 cm tolerance keeps in the ground truth), not that meshing lost it.
 """
 
 from __future__ import annotations
@@ -22,6 +27,9 @@ from scipy.spatial import cKDTree
 
 from mute_slam.evaluation import load_mesh, observing_views, run_dataset
 from mute_slam.metrics.culling import cull_mesh
+from mute_slam.mesh.observed import keyframe_points
+from mute_slam.mesh_command import load_system
+from mute_slam.metrics.depth_l1 import VIEW_CAMERA, render_depth, virtual_views
 from mute_slam.metrics.reconstruction import sample_surface
 from mute_slam.runtime import ieee_denormals
 
@@ -34,6 +42,40 @@ def describe(name: str, distances: np.ndarray, far: float) -> None:
           f"mean of the rest {100 * near.mean():5.2f} cm")
 
 
+def depth_l1_split(predicted, truth, views: int) -> None:
+    """Depth L1 as ``mute-slam eval`` computes it (seed 0, the first ``views`` views), missed and hit pixels apart."""
+    total, missed, hits = 0.0, 0, []
+    for pose in virtual_views(truth, views, 0):
+        gt = render_depth(truth, pose, VIEW_CAMERA)
+        valid = (gt > 0) & (gt < 19)
+        if valid.sum() <= 100:
+            continue
+        depth = render_depth(predicted, pose, VIEW_CAMERA)[valid]
+        error = np.abs(depth - gt[valid])
+        total, missed = total + error.sum(), missed + int((depth == 0).sum())
+        hits.append(error[depth > 0])
+    hit = np.concatenate(hits)
+    pixels = len(hit) + missed
+    print(f"Depth L1 ({views} views) {100 * total / pixels:.2f} cm: missed pixels {100 * missed / pixels:.2f} % "
+          f"({100 * (total - hit.sum()) / total:.0f} % of it) | hit pixels mean {100 * hit.mean():.2f} cm, median "
+          f"{100 * np.median(hit):.2f} cm, beyond 5 cm {100 * (hit >= 0.05).mean():.2f} %")
+
+
+def holes_by_observation(run: Path, gt: np.ndarray, to_pred: np.ndarray, far: float) -> None:
+    """The ground-truth points farther than ``far`` from the mesh, by distance to the nearest keyframe depth point."""
+    state = load_system(run / "checkpoints" / "last.ckpt").state
+    with ieee_denormals():
+        to_seen = cKDTree(keyframe_points(state.keyframes, state.trajectory).numpy()).query(gt, workers=-1)[0]
+    holes = to_pred >= far
+    print(f"ground truth farther than {100 * far:.0f} cm from the mesh: {100 * holes.mean():.2f} %; by distance to "
+          f"the nearest of {len(state.keyframes)} keyframes' depth points:")
+    for low, high in [(0, 0.03), (0.03, 0.06), (0.06, 0.1), (0.1, np.inf)]:
+        band = (to_seen >= low) & (to_seen < high)
+        print(f"  {100 * low:3.0f}-{100 * high:<4.0f}cm: {100 * band.mean():5.2f} % of the ground truth, "
+              f"{100 * holes[band].mean() if band.any() else 0:5.1f} % of it missed, "
+              f"{100 * (holes & band).sum() / max(holes.sum(), 1):3.0f} % of the misses")
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("run", type=Path)
@@ -41,6 +83,7 @@ def main() -> None:
     parser.add_argument("--samples", type=int, default=200_000)
     parser.add_argument("--far", type=float, default=0.05, help="metres: beyond this a point counts as far")
     parser.add_argument("--cull-every", type=int, default=10)
+    parser.add_argument("--depth-views", type=int, default=20, help="views for the Depth L1 split (0: skip)")
     args = parser.parse_args()
     metrics = json.loads((args.run / "metrics.json").read_text())
     views = observing_views(run_dataset(args.run), args.cull_every)
@@ -58,6 +101,10 @@ def main() -> None:
     describe("accuracy (pred -> truth)", to_gt, args.far)
     describe("completion (truth -> pred)", to_pred, args.far)
     print(f"completion ratio < 1 cm {100 * (to_pred < 0.01).mean():.1f} %, < 5 cm {100 * (to_pred < 0.05).mean():.1f} %")
+    if args.depth_views:
+        depth_l1_split(predicted, truth, args.depth_views)
+    if (args.run / "checkpoints" / "last.ckpt").is_file():
+        holes_by_observation(args.run, gt, to_pred, args.far)
 
 
 if __name__ == "__main__":

@@ -82,8 +82,9 @@ def extract_mesh(state: SLAMState, voxel: float = 0.02, observed_radius: float |
         chunk: points per field query.
         ghosts: ``drop`` the faces that face away from the cameras that saw the surface (:func:`facing_faces`)
             or ``keep`` them. Dropping is exact with exact poses (synthetic room, ground-truth poses: accuracy
-            1.53 -> 0.64 cm) but with tracked poses it also drops the rear copy of surfaces doubled by drift
-            (the demo: completion ratio < 5 cm 98.2 -> 91.4 %), so meshes keep them unless asked.
+            1.53 -> 0.65 cm), but a tracked map is displaced by the trajectory's error, and where a ghost sheet
+            then lies nearer the true surface than the surface does, dropping it costs completion (the demo:
+            ratio < 5 cm 98.2 -> 95.8 %), so meshes keep them unless asked.
     """
     from skimage.measure import marching_cubes
 
