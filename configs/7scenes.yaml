@@ -32,6 +32,17 @@ model:
     class_path: mute_slam.components.TSDFRenderer
     init_args: {n_stratified: 32, n_surface: 12, truncation: 0.06, beta: 25.0, color_min_weight: 1.0e-4}
   tracking: {iters: 10, rays: 1000, border: 20, n_stratified: 16}
+  # Tracking on depth alone (the reference weights without the colour term): 7-Scenes' colour comes from a
+  # second camera that the data set does not register to depth, so the colour loss pulls the pose toward a
+  # misaligned image. redkitchen 600-999, seeds 0 / 1, one thread per run, two at a time: colour weight 5 (the
+  # reference) 3.87 / 4.23 cm, 1 3.62 / 3.70, 0 3.33 / 3.39 (Open3D's dense SLAM: 4.18). Mapping keeps colour.
+  tracking_losses:
+    - class_path: mute_slam.components.DepthLoss
+      init_args: {weight: 1.0}
+    - class_path: mute_slam.components.FreeSpaceLoss
+      init_args: {weight: 10.0}
+    - class_path: mute_slam.components.TSDFLoss
+      init_args: {mid_weight: 200.0, tail_weight: 50.0}
   mapping: {every: 5, iters: 10, rays: 2000, window: 20, first_iters: 100}
   bundle_adjustment: {enabled: true, every: 20, keyframes: 40, iters: 10, rays: 4000}
 submaps: {threshold: 0.25, expand: 1.5}

@@ -17,7 +17,8 @@ class Objective(nn.Module):
     rendered against free space it was never allowed to learn. With ``outlier_factor`` > 0, rays whose
     rendered depth misses the measured one by that many times the median miss are left out too (the
     reference tracker's rule, 20x): rays into space the map has not learned yet, or onto moving or badly
-    measured surfaces, would otherwise drag the pose.
+    measured surfaces, would otherwise drag the pose. Without a term that reads colour (depth-only
+    tracking), colour is not rendered at all.
 
     Args:
         losses: the weighted terms (:mod:`mute_slam.components.losses`).
@@ -30,6 +31,7 @@ class Objective(nn.Module):
             raise DataError(f"outlier_factor must be >= 0, got {outlier_factor}")
         self.losses = nn.ModuleList(losses)
         self.outlier_factor = outlier_factor
+        self.reads_color = any(getattr(loss, "reads_color", True) for loss in losses)
 
     def forward(self, scene: Scene, origins: torch.Tensor, directions: torch.Tensor, rgb: torch.Tensor,
                 depth: torch.Tensor) -> torch.Tensor | None:
@@ -38,7 +40,7 @@ class Objective(nn.Module):
         if not bool(keep.any()):
             return None
         origins, directions, rgb, depth = origins[keep], directions[keep], rgb[keep], depth[keep]
-        output = scene.render(origins, directions, depth)
+        output = scene.render(origins, directions, depth, color=self.reads_color)
         if self.outlier_factor > 0:
             miss = (output.depth.detach() - depth).abs()
             inlier = miss < self.outlier_factor * miss.median()

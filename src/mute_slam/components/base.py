@@ -116,7 +116,13 @@ class Renderer(nn.Module):
 
 
 class Loss(nn.Module):
-    """One weighted term of the objective; the SLAM objective is the sum of its terms."""
+    """One weighted term of the objective; the SLAM objective is the sum of its terms.
+
+    ``reads_color``: whether the term reads the rendered colour. An objective none of whose terms does
+    renders without colour (half the encoding and decoding work); a term that does not say is taken to.
+    """
+
+    reads_color = True
 
     def forward(self, output: RenderOutput, rgb: torch.Tensor, depth: torch.Tensor) -> torch.Tensor:
         """Scalar loss, already multiplied by its weight.

@@ -47,6 +47,8 @@ class DepthLoss(Loss):
         weight: lambda_depth.
     """
 
+    reads_color = False
+
     def __init__(self, weight: float = 0.1) -> None:
         super().__init__()
         self.weight = weight
@@ -63,6 +65,8 @@ class FreeSpaceLoss(Loss):
         region: ``both`` sides of the band as the paper writes (|z - d| > delta), or only ``front``
             (z < d - delta) as the reference code does.
     """
+
+    reads_color = False
 
     def __init__(self, weight: float = 5.0, region: Literal["both", "front"] = "front") -> None:
         super().__init__()
@@ -89,6 +93,8 @@ class TSDFLoss(Loss):
         tail_weight: lambda_tail.
         mid_band: half-width of the middle set in units of delta (paper: 0.4).
     """
+
+    reads_color = False
 
     def __init__(self, mid_weight: float = 200.0, tail_weight: float = 10.0, mid_band: float = 0.4) -> None:
         super().__init__()

@@ -63,8 +63,11 @@ class Scene(nn.Module):
     def _color(self, features: torch.Tensor, owner: torch.Tensor) -> torch.Tensor:
         return self.color_decoder(features) * (owner >= 0)[:, None]
 
-    def render(self, origins: torch.Tensor, directions: torch.Tensor, depth: torch.Tensor) -> RenderOutput:
-        return self.renderer(origins, directions, depth, SceneField(self))
+    def render(self, origins: torch.Tensor, directions: torch.Tensor, depth: torch.Tensor,
+               color: bool = True) -> RenderOutput:
+        """Render rays; with ``color`` False the field returns zero colour without encoding or decoding it
+        (an objective with no colour term)."""
+        return self.renderer(origins, directions, depth, SceneField(self) if color else GeometryField(self))
 
     def decoder_parameters(self) -> list[nn.Parameter]:
         """Decoders and renderer: the parameters every sub-map shares."""
@@ -157,3 +160,13 @@ class SceneField(Field):
 
     def color(self, x: torch.Tensor) -> torch.Tensor:
         return self.scene.color(x)
+
+
+class GeometryField(SceneField):
+    """A scene's TSDF with zero colour: for renders whose colour nobody reads."""
+
+    def __call__(self, x: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+        return self.scene.tsdf(x), self.color(x)
+
+    def color(self, x: torch.Tensor) -> torch.Tensor:
+        return x.new_zeros(len(x), 3)
