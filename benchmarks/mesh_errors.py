@@ -26,9 +26,9 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from mute_slam.evaluation import load_mesh, observing_views, run_dataset
-from mute_slam.metrics.culling import cull_mesh
 from mute_slam.mesh.observed import keyframe_points
 from mute_slam.mesh_command import load_system
+from mute_slam.metrics.culling import cull_mesh
 from mute_slam.metrics.depth_l1 import VIEW_CAMERA, render_depth, virtual_views
 from mute_slam.metrics.reconstruction import sample_surface
 from mute_slam.runtime import ieee_denormals

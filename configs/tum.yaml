@@ -32,6 +32,17 @@ model:
     class_path: mute_slam.components.TSDFRenderer
     init_args: {n_stratified: 32, n_surface: 8, truncation: 0.06, beta: 25.0}
   tracking: {iters: 20, rays: 2000, border: 20, lr_translation: 0.01, lr_rotation: 0.002, n_stratified: 16}
+  # Tracking on depth alone (the reference weights without the colour term), as configs/7scenes.yaml: on the
+  # fr1/xyz sample (32 frames), seeds 0 / 1, one thread per run, two at a time: colour weight 5 (the reference)
+  # 1.12 / 1.21 cm, 1 0.92 / 0.98, 0 0.76 / 0.96. Kinect v1 colour is registered to depth only approximately and
+  # has rolling shutter and auto exposure; which of these the colour term suffers from is not established.
+  tracking_losses:
+    - class_path: mute_slam.components.DepthLoss
+      init_args: {weight: 1.0}
+    - class_path: mute_slam.components.FreeSpaceLoss
+      init_args: {weight: 10.0}
+    - class_path: mute_slam.components.TSDFLoss
+      init_args: {mid_weight: 200.0, tail_weight: 50.0}
   mapping: {every: 5, iters: 20, rays: 2000, window: 20, first_iters: 100}
   bundle_adjustment: {enabled: true, every: 20, keyframes: 40, iters: 10, rays: 4000}
 submaps: {threshold: 0.25, expand: 3.0}
