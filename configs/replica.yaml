@@ -1,5 +1,6 @@
 # MUTE-SLAM on Replica (NICE-SLAM render layout): the paper's Replica hyper-parameters
-# (P 0.2, l 1 m, N_d 8, tracking 10 x 1000, mapping 10 x 2000 every 5 frames, BA every 20 frames, G 40).
+# (P 0.2, l 1 m, N_d 8, tracking 10 x 1000, mapping 2000 rays every 5 frames, BA every 20 frames, G 40), but
+# 20 mapping iterations instead of 10 (below).
 # mute-slam fit --config configs/replica.yaml --data.root /path/to/Replica/room0
 seed_everything: 0
 trainer:
@@ -26,7 +27,12 @@ model:
     class_path: mute_slam.components.TSDFRenderer
     init_args: {n_stratified: 32, n_surface: 8, truncation: 0.06, beta: 25.0}
   tracking: {iters: 10, rays: 1000, border: 20, lr_translation: 0.002, lr_rotation: 0.001}
-  mapping: {every: 5, iters: 10, rays: 2000, window: 20, first_iters: 100}
+  # Mapping runs 20 iterations, not the paper's 10: at CPU budgets 10 leave the map under-fitted where tracking
+  # needs it (as configs/synthetic.yaml found). The synthetic room in this layout (mute-slam synth --scene room
+  # --frames 200, 640x480, noise on), seeds 0 / 1, one thread: ATE 6.88 / 4.05 cm with 10, 1.73 / 2.34 with 20,
+  # 1.2 -> 1.45 s/frame; the other difference from the synthetic config, pose rate 2e-4 in mapping, gave 5.18 cm
+  # alone (seed 0) and 2.73 with 20 iterations, so it stays at the reference 1e-3.
+  mapping: {every: 5, iters: 20, rays: 2000, window: 20, first_iters: 100}
   bundle_adjustment: {enabled: true, every: 20, keyframes: 40, iters: 10, rays: 4000}
 submaps: {threshold: 0.2, expand: 1.0}
 keyframes: {every: 5}
