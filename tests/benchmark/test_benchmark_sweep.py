@@ -96,13 +96,25 @@ def _ray_listening_addresses() -> set[str]:
     return addresses
 
 
+def _start_ray_head(ray: Path, env: dict) -> int:
+    """Start a Ray head node on 127.0.0.1 and return its port. A second try on another port if the first fails
+    (a port free when chosen can be taken before Ray binds it; seen once in CI, without the error, which is
+    why the failure message now carries Ray's own)."""
+    for _ in range(2):
+        port = _free_port()
+        started = subprocess.run([ray, "start", "--head", "--node-ip-address=127.0.0.1", f"--port={port}",
+                                  "--num-cpus=2", "--include-dashboard=false", "--disable-usage-stats"], env=env,
+                                 capture_output=True, text=True, timeout=120)
+        if started.returncode == 0:
+            return port
+        subprocess.run([ray, "stop", "--force"], env=env, capture_output=True, timeout=120)
+    pytest.fail(f"ray start failed twice; the last time: {(started.stdout + started.stderr)[-3000:]}")
+
+
 def test_ray_cluster_gives_the_same_table(local_sweep, tmp_path):
-    port = _free_port()
     env = dict(os.environ, RAY_USAGE_STATS_ENABLED="0", RAY_ENABLE_WINDOWS_OR_OSX_CLUSTER="0")
     ray = Path(sys.executable).with_name("ray")
-    subprocess.run([ray, "start", "--head", "--node-ip-address=127.0.0.1", f"--port={port}", "--num-cpus=2",
-                    "--include-dashboard=false", "--disable-usage-stats"], check=True, env=env,
-                   capture_output=True, timeout=120)
+    port = _start_ray_head(ray, env)
     try:
         assert _ray_listening_addresses() <= {"127.0.0.1", "::ffff:127.0.0.1"}, "Ray listens beyond 127.0.0.1"
         out = tmp_path / "bench_ray"
