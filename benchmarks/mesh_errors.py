@@ -29,7 +29,7 @@ from mute_slam.evaluation import load_mesh, observing_views, run_dataset
 from mute_slam.mesh.observed import keyframe_points
 from mute_slam.mesh_command import load_system
 from mute_slam.metrics.culling import cull_mesh
-from mute_slam.metrics.depth_l1 import VIEW_CAMERA, render_depth, virtual_views
+from mute_slam.metrics.depth_l1 import view_depths
 from mute_slam.metrics.reconstruction import sample_surface
 from mute_slam.runtime import ieee_denormals
 
@@ -43,15 +43,10 @@ def describe(name: str, distances: np.ndarray, far: float) -> None:
 
 
 def depth_l1_split(predicted, truth, views: int) -> None:
-    """Depth L1 as ``mute-slam eval`` computes it (seed 0, the first ``views`` views), missed and hit pixels apart."""
+    """Depth L1 over the views ``mute-slam eval`` uses (seed 0, the first ``views``), missed and hit pixels apart."""
     total, missed, hits = 0.0, 0, []
-    for pose in virtual_views(truth, views, 0):
-        gt = render_depth(truth, pose, VIEW_CAMERA)
-        valid = (gt > 0) & (gt < 19)
-        if valid.sum() <= 100:
-            continue
-        depth = render_depth(predicted, pose, VIEW_CAMERA)[valid]
-        error = np.abs(depth - gt[valid])
+    for depth, gt in view_depths(predicted, truth, views):
+        error = np.abs(depth - gt)
         total, missed = total + error.sum(), missed + int((depth == 0).sum())
         hits.append(error[depth > 0])
     hit = np.concatenate(hits)

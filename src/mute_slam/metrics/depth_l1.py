@@ -47,22 +47,30 @@ def virtual_views(ground_truth: trimesh.Trimesh, count: int, seed: int, shrink: 
     return poses
 
 
-def depth_l1(predicted: trimesh.Trimesh, ground_truth: trimesh.Trimesh, views: int = 100, seed: int = 0,
-             camera: Camera = VIEW_CAMERA, shrink: float = 0.6, min_valid: int = 100,
-             max_depth: float = 19.0) -> float:
-    """Mean |depth_pred - depth_gt| in metres over pixels with ground-truth depth in (0, max_depth) (Co-SLAM's
-    mask); a pixel the prediction misses counts with depth 0. Views with at most ``min_valid`` such pixels are
-    replaced by new random ones."""
-    errors, rng_seed, used = [], seed, 0
+def view_depths(predicted: trimesh.Trimesh, ground_truth: trimesh.Trimesh, views: int = 100, seed: int = 0,
+                camera: Camera = VIEW_CAMERA, shrink: float = 0.6, min_valid: int = 100, max_depth: float = 19.0):
+    """Yield ``(predicted, ground truth)`` depths of each virtual view's pixels with ground-truth depth in
+    (0, ``max_depth``) (Co-SLAM's mask; a pixel the prediction misses has depth 0). Views with at most
+    ``min_valid`` such pixels are replaced by new random ones."""
+    rng_seed, used = seed, 0
     while used < views:
         for pose in virtual_views(ground_truth, views - used, rng_seed, shrink):
             gt = render_depth(ground_truth, pose, camera)
             valid = (gt > 0) & (gt < max_depth)
             if valid.sum() <= min_valid:
                 continue
-            errors.append(np.abs(render_depth(predicted, pose, camera) - gt)[valid])
+            yield render_depth(predicted, pose, camera)[valid], gt[valid]
             used += 1
         rng_seed += 1
         if rng_seed - seed > 100:
             raise ValueError("could not find virtual views that see the ground-truth mesh")
+
+
+def depth_l1(predicted: trimesh.Trimesh, ground_truth: trimesh.Trimesh, views: int = 100, seed: int = 0,
+             camera: Camera = VIEW_CAMERA, shrink: float = 0.6, min_valid: int = 100,
+             max_depth: float = 19.0) -> float:
+    """Mean |depth_pred - depth_gt| in metres over the pixels of :func:`view_depths` (a pixel the prediction
+    misses counts with depth 0)."""
+    errors = [np.abs(depth - gt) for depth, gt in
+              view_depths(predicted, ground_truth, views, seed, camera, shrink, min_valid, max_depth)]
     return float(np.concatenate(errors).mean())
