@@ -62,21 +62,41 @@ class MultiMap(nn.Module):
         if x.shape[0] and max(owned, default=0) == x.shape[0]:  # one sub-map owns every point: no reordering
             return (*self.submaps[owned.index(x.shape[0])].encode(x, parts), owner)
         # Points sorted by owner (stably, so each sub-map sees them in their original order), each sub-map's
-        # run encoded as one slice, then one gather back: two copies of the features whatever the number of
-        # sub-maps, where one scatter per sub-map would copy all of them each time (apartment: 5 sub-maps).
+        # run encoded as one slice and written straight to its rows of the output: one copy of the features
+        # forward and one gather backward, however many sub-maps (a concatenation gathered back cost four
+        # more full copies and, with three sub-maps, 30 ms per mapping iteration; see benchmarks/multimap_encode.py).
         order = torch.argsort(owner, stable=True)
         x_sorted = x.index_select(0, order)
-        blocks: list[list[torch.Tensor]] = [[x.new_zeros(counts[0], self.feature_dim)] for _ in parts]
+        rows: list[torch.Tensor] = []
+        features: list[list[torch.Tensor]] = [[] for _ in parts]
         start = counts[0]
         for k, count in enumerate(owned):
             if count:
-                for block, part in zip(blocks, self.submaps[k].encode(x_sorted[start:start + count], parts)):
+                rows.append(order[start:start + count])
+                for block, part in zip(features, self.submaps[k].encode(x_sorted[start:start + count], parts)):
                     block.append(part)
                 start += count
-        inverse = torch.empty_like(order)
-        inverse[order] = torch.arange(order.numel(), device=order.device)
-        return (*(torch.cat(block).index_select(0, inverse) for block in blocks), owner)
+        if not rows:  # every point lies outside all sub-maps
+            return (*(x.new_zeros(x.shape[0], self.feature_dim) for _ in parts), owner)
+        return (*(_RowScatter.apply(x.shape[0], rows, *block) for block in features), owner)
 
     def observed(self, x: torch.Tensor) -> list[int]:
         """Indices of the sub-maps that encode at least one of the points ``x`` (N, 3)."""
         return sorted(set(self.route(x).unique().tolist()) - {-1})
+
+
+class _RowScatter(torch.autograd.Function):
+    """Blocks of features (n_k, F) written to disjoint ``rows`` (n_k,) of an (N, F) tensor of zeros; the backward
+    pass gathers each block's gradient from its rows (autograd's index_put would copy the whole output per block)."""
+
+    @staticmethod
+    def forward(ctx, n: int, rows: list[torch.Tensor], *blocks: torch.Tensor) -> torch.Tensor:
+        ctx.rows = rows
+        out = blocks[0].new_zeros(n, blocks[0].shape[1])
+        for index, block in zip(rows, blocks):
+            out.index_copy_(0, index, block)
+        return out
+
+    @staticmethod
+    def backward(ctx, grad: torch.Tensor):
+        return (None, None, *(grad.index_select(0, index) for index in ctx.rows))
