@@ -30,7 +30,9 @@ def as_uint8(rgb: np.ndarray) -> np.ndarray:
 @torch.no_grad()
 def render_view(state, frame, width: int) -> RenderedView:
     """The frame resized to ``width`` and the map rendered from its estimated pose at the pixels with depth
-    (deterministically: no sample jitter, so no random state is used)."""
+    (deterministically: no sample jitter, so no random state is used). It renders through a view of the scene
+    with a renderer of its own: with concurrency on, the mapper trains the scene's renderer meanwhile, and
+    switching that one to strata centres would change the mapper's samples."""
     import cv2
 
     camera = frame.camera
@@ -39,8 +41,8 @@ def render_view(state, frame, width: int) -> RenderedView:
     depth = cv2.resize(frame.depth.cpu().numpy(), (small.width, small.height), interpolation=cv2.INTER_NEAREST)
     v, u = np.nonzero(depth > 0)
     rendered_rgb, rendered_depth = np.zeros_like(rgb), np.zeros_like(depth)
-    scene = state.scene
-    if len(u) and len(scene.multimap):
+    if len(u) and len(state.scene.multimap):
+        scene = state.scene.tracking_view()
         uv = torch.from_numpy(np.stack([u, v], 1))
         origins, directions = pixel_rays(uv, small, state.trajectory.pose(frame.index).cpu())
         with scene.deterministic_rendering():

@@ -132,10 +132,11 @@ class Scene(nn.Module):
             setattr(self.renderer, name, configured)
 
     def tracking_view(self) -> Scene:
-        """The scene for a tracker that runs beside the mapper: the hash tables are shared (large; the mapper's
-        updates reach the tracker as they happen, as in the paper's mapping thread), the decoders and the
-        renderer are copied (small; the mapper's in-place steps must not change them between the tracker's
-        forward and backward pass). Nothing in it requires gradients."""
+        """The scene for a tracker (or a callback's render) that runs beside the mapper: the hash tables are
+        shared (large; the mapper's updates reach the tracker as they happen, as in the paper's mapping thread),
+        the decoders and the renderer are copied (small; the mapper's in-place steps must not change them
+        between the tracker's forward and backward pass, and the reader's renderer options must not reach the
+        mapper's renderer). Nothing in it requires gradients."""
         shared = {id(p): p.detach() for p in self.multimap.parameters()}
         view = copy.deepcopy(self, memo=shared)
         for p in view.parameters():
