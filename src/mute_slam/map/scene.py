@@ -138,6 +138,8 @@ class Scene(nn.Module):
         between the tracker's forward and backward pass, and the reader's renderer options must not reach the
         mapper's renderer). Nothing in it requires gradients."""
         shared = {id(p): p.detach() for p in self.multimap.parameters()}
+        # The encoder factory is shared too: the CLI's (a jsonargparse partial) holds a lock, which cannot be copied.
+        shared[id(self.multimap.encoder_factory)] = self.multimap.encoder_factory
         view = copy.deepcopy(self, memo=shared)
         for p in view.parameters():
             p.requires_grad_(False)
