@@ -130,3 +130,26 @@ def test_concurrent_fit_under_a_trainer_checkpoints_a_consistent_state(tmp_path)
     assert int(system.map_optimiser.optimizer.state[decoder_weight]["step"]) == 3 + 5 * 2
     assert saved and all(s["pending"] == 0 for s in saved)
     assert (tmp_path / "lightning_logs" / "version_0" / "checkpoints" / "last.ckpt").is_file()
+
+
+def test_concurrent_fit_from_the_command_line(tmp_path):
+    # The CLI builds the encoder factory with jsonargparse (it holds a lock, which the tracker's view of the scene
+    # must share, not copy), and its image callback renders beside the worker.
+    import json
+    import subprocess
+    import sys
+
+    from conftest import REPO
+    from mute_slam.trajectory_io import read_tum
+
+    command = [sys.executable, "-m", "mute_slam.cli", "fit", "--config", str(REPO / "configs" / "synthetic.yaml"),
+               "--data.frames", "6", "--data.width", "64", "--data.height", "48", "--data.root", str(tmp_path / "c"),
+               "--model.concurrency.enabled", "true", "--model.mapping.first_iters", "5", "--model.tracking.iters", "3",
+               "--model.mapping.iters", "3", "--model.bundle_adjustment.enabled", "false",
+               "--trainer.logger.init_args.save_dir", str(tmp_path / "runs")]
+    done = subprocess.run(command, capture_output=True, text=True, cwd=tmp_path, check=False)
+    assert done.returncode == 0, done.stderr[-3000:]
+    run = tmp_path / done.stdout.strip().splitlines()[-1].removeprefix("run folder: ")
+    metrics = json.loads((run / "metrics.json").read_text())
+    assert metrics["status"] == "finished" and metrics["frames"] == 6
+    assert len(read_tum(run / "trajectory" / "estimated.tum")[0]) == 6
