@@ -13,7 +13,8 @@ distance to the nearest of N random surface points is about 1 / (2 sqrt(N / area
 Depth L1 is split into the pixels the mesh misses (they count with depth 0, so a hole costs its whole depth)
 and those it hits. With the run's checkpoint, the ground-truth points the mesh misses are binned by their
 distance to the nearest keyframe depth point: far from every one means no keyframe saw that surface (hidden
-surfaces that the culling's 6 cm tolerance keeps in the ground truth), not that meshing lost it.
+surfaces that the culling's 6 cm tolerance keeps in the ground truth), not that meshing lost it; and the
+share of them outside every sub-map (seen, but in no sub-map's box: never encoded).
 """
 
 from __future__ import annotations
@@ -23,6 +24,7 @@ import json
 from pathlib import Path
 
 import numpy as np
+import torch
 from scipy.spatial import cKDTree
 
 from mute_slam.evaluation import load_mesh, observing_views, run_dataset
@@ -69,6 +71,11 @@ def holes_by_observation(run: Path, gt: np.ndarray, to_pred: np.ndarray, far: fl
         print(f"  {100 * low:3.0f}-{100 * high:<4.0f}cm: {100 * band.mean():5.2f} % of the ground truth, "
               f"{100 * holes[band].mean() if band.any() else 0:5.1f} % of it missed, "
               f"{100 * (holes & band).sum() / max(holes.sum(), 1):3.0f} % of the misses")
+    # A point no sub-map contains is never encoded: rays ending there are dropped, so it cannot be meshed.
+    outside = (state.scene.multimap.route(torch.from_numpy(gt).float()) < 0).numpy()
+    print(f"  outside every sub-map: {100 * outside.mean():5.2f} % of the ground truth, "
+          f"{100 * (holes & outside).sum() / max(holes.sum(), 1):3.0f} % of the misses "
+          f"({len(state.scene.multimap)} sub-maps)")
 
 
 def main() -> None:

@@ -51,3 +51,23 @@ def test_a_colour_term_still_gets_colour():
     value, _, asked = render_terms([RGBLoss(5.0), *geometric()], 0.0)
     without, _, _ = render_terms(geometric(), 0.0)
     assert asked > 0 and value > without  # the colour residual of a random image adds to the loss
+
+
+def test_a_ray_counts_when_its_surface_lies_in_a_sub_map_whatever_its_far_bound():
+    """A wall 5 cm inside a box's face, nothing beyond: its rays' far bounds (1.2 x depth) are outside every
+    sub-map, yet the wall must be learned (filtering on the far bound left such walls free space)."""
+    torch.manual_seed(0)
+    scene = MuteSLAM().scene
+    submap = scene.multimap.add_submap(torch.tensor([[-2.0, -2.0, 0.0], [2.0, 2.0, 2.05]]))
+    generator = torch.Generator().manual_seed(0)
+    directions = torch.cat([torch.rand(40, 2, generator=generator) * 0.2 - 0.1, torch.ones(40, 1)], dim=1)
+    directions = directions / directions.norm(dim=1, keepdim=True)
+    origins, rgb = torch.zeros(40, 3), torch.rand(40, 3, generator=generator)
+    objective = Objective(geometric())
+    inside = objective(scene, origins, directions, rgb, torch.full((40,), 2.0))
+    assert inside is not None
+    inside.backward()
+    assert submap.tsdf_encoder.table.grad.abs().sum() > 0
+    assert objective(scene, origins, directions, rgb, torch.full((40,), 2.2)) is None  # the surface is outside
+    # Tracking's objective filters on the far bound (on 7-Scenes the surface rule tracked worse, 3.36 -> 3.68 cm).
+    assert Objective(geometric(), ray_end="far")(scene, origins, directions, rgb, torch.full((40,), 2.0)) is None

@@ -11,10 +11,15 @@ from mute_slam.map.scene import Scene
 
 
 class Objective(nn.Module):
-    """Sum of ``losses`` over the rays whose far bound lies inside a sub-map (None if no ray does).
+    """Sum of ``losses`` over the rays that end inside a sub-map (None if no ray does).
 
-    A ray whose far bound (``far_factor`` times its measured depth) is outside every sub-map would be
-    rendered against free space it was never allowed to learn. With ``outlier_factor`` > 0, rays whose
+    A ray ends at its measured depth (the paper's "rays terminating outside all sub-maps are removed"); one
+    whose surface lies in no sub-map has nothing to learn it with. Its samples beyond a sub-map's face (up to
+    ``far_factor`` times the depth) are free space with no parameters: they carry no weight behind a learned
+    surface and no gradient. Filtering on that far bound instead, as the paper's mapping section words it, never
+    trains a surface within 0.2 x its depth of the face of the box that holds it when no sub-map lies beyond
+    (the room in the Replica layout: a wall 7 cm inside the first box's face stayed free space; filtering on the
+    surface took Depth L1 from 16.7 to 6.6 cm, see docs/measurements.md). With ``outlier_factor`` > 0, rays whose
     rendered depth misses the measured one by that many times the median miss are left out too (the
     reference tracker's rule, 20x): rays into space the map has not learned yet, or onto moving or badly
     measured surfaces, would otherwise drag the pose. Without a term that reads colour (depth-only
@@ -23,20 +28,25 @@ class Objective(nn.Module):
     Args:
         losses: the weighted terms (:mod:`mute_slam.components.losses`).
         outlier_factor: the outlier rule's factor; 0 keeps every ray.
+        ray_end: ``surface`` keeps the rays whose measured surface point lies in a sub-map, ``far`` those whose
+            far bound does. Mapping and BA use ``surface``; tracking ``far`` (measured: docs/measurements.md,
+            "The ray filter").
     """
 
-    def __init__(self, losses: list[Loss], outlier_factor: float = 0.0) -> None:
+    def __init__(self, losses: list[Loss], outlier_factor: float = 0.0, ray_end: str = "surface") -> None:
         super().__init__()
         if outlier_factor < 0:
             raise DataError(f"outlier_factor must be >= 0, got {outlier_factor}")
+        if ray_end not in ("surface", "far"):
+            raise DataError(f"ray_end must be 'surface' or 'far', got {ray_end!r}")
         self.losses = nn.ModuleList(losses)
-        self.outlier_factor = outlier_factor
+        self.outlier_factor, self.ray_end = outlier_factor, ray_end
         self.reads_color = any(getattr(loss, "reads_color", True) for loss in losses)
 
     def forward(self, scene: Scene, origins: torch.Tensor, directions: torch.Tensor, rgb: torch.Tensor,
                 depth: torch.Tensor) -> torch.Tensor | None:
-        far = origins + (depth * scene.renderer.far_factor)[:, None] * directions
-        keep = scene.multimap.route(far) >= 0
+        reach = depth * scene.renderer.far_factor if self.ray_end == "far" else depth
+        keep = scene.multimap.route(origins + reach[:, None] * directions) >= 0
         if not bool(keep.any()):
             return None
         origins, directions, rgb, depth = origins[keep], directions[keep], rgb[keep], depth[keep]
