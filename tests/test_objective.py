@@ -69,5 +69,6 @@ def test_a_ray_counts_when_its_surface_lies_in_a_sub_map_whatever_its_far_bound(
     inside.backward()
     assert submap.tsdf_encoder.table.grad.abs().sum() > 0
     assert objective(scene, origins, directions, rgb, torch.full((40,), 2.2)) is None  # the surface is outside
-    # Tracking's objective filters on the far bound (on 7-Scenes the surface rule tracked worse, 3.36 -> 3.68 cm).
+    # Tracking filters on the far bound (on 7-Scenes the surface rule tracked worse, 3.36 -> 3.68 cm), as mapping does
+    # by default (mapping.ray_end).
     assert Objective(geometric(), ray_end="far")(scene, origins, directions, rgb, torch.full((40,), 2.0)) is None

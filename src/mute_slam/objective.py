@@ -29,8 +29,8 @@ class Objective(nn.Module):
         losses: the weighted terms (:mod:`mute_slam.components.losses`).
         outlier_factor: the outlier rule's factor; 0 keeps every ray.
         ray_end: ``surface`` keeps the rays whose measured surface point lies in a sub-map, ``far`` those whose
-            far bound does. Mapping and BA use ``surface``; tracking ``far`` (measured: docs/measurements.md,
-            "The ray filter").
+            far bound does. Tracking uses ``far``; mapping and BA ``mapping.ray_end`` (measured:
+            docs/measurements.md, "The ray filter").
     """
 
     def __init__(self, losses: list[Loss], outlier_factor: float = 0.0, ray_end: str = "surface") -> None:

@@ -86,7 +86,7 @@ class MuteSLAM(L.LightningModule):
         self.scene.check_stratified_samples(mapping.n_stratified, "mapping.n_stratified")
         self.tracking_objective = Objective(tracking_losses or default_tracking_losses(), tracking.outlier_factor,
                                             ray_end="far")
-        self.mapping_objective = Objective(mapping_losses or default_mapping_losses())
+        self.mapping_objective = Objective(mapping_losses or default_mapping_losses(), ray_end=mapping.ray_end)
         self.state = SLAMState(self.scene, generator=torch.Generator().manual_seed(seed),
                                tracking_generator=torch.Generator().manual_seed(seed + 1))
         self.map_optimiser = MapOptimiser(self.scene, mapping.lr_decoder, mapping.lr_tables)

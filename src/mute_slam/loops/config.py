@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Literal
 
 
 @dataclass
@@ -82,6 +83,12 @@ class MappingConfig:
         n_stratified: free-space samples per ray in mapping and global BA (N_g); None = the renderer's. Fewer
             are faster but cost accuracy (``suites/mapping_samples.yaml``, two seeds: room ATE 1.44 cm with
             32, 1.93 with 24, 1.75 with 16; Depth L1 5.4 -> 6.0-6.1 cm), so the configs keep 32.
+        ray_end: which rays mapping and BA keep: ``far``, those whose far bound lies in a sub-map (the paper's
+            mapping section; tracking always does this), or ``surface``, those whose measured surface point does.
+            ``far`` never trains a wall within 0.2 x its depth of a box's face with no sub-map beyond (Replica
+            layout room, l = 1 m: Depth L1 16.7 -> 6.6 cm with ``surface``, which ``configs/replica.yaml`` uses);
+            on the synthetic apartment (300 frames, one seed) ``surface`` tracked worse, 2.25 -> 3.05 cm, so the
+            default stays ``far`` (docs/measurements.md, "The ray filter").
     """
 
     every: int = 5
@@ -96,6 +103,7 @@ class MappingConfig:
     optimise_poses: bool = True
     current_frame_share: float = 0.5
     n_stratified: int | None = None
+    ray_end: Literal["far", "surface"] = "far"
 
 
 @dataclass
