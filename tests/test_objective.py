@@ -63,7 +63,7 @@ def test_a_ray_counts_when_its_surface_lies_in_a_sub_map_whatever_its_far_bound(
     directions = torch.cat([torch.rand(40, 2, generator=generator) * 0.2 - 0.1, torch.ones(40, 1)], dim=1)
     directions = directions / directions.norm(dim=1, keepdim=True)
     origins, rgb = torch.zeros(40, 3), torch.rand(40, 3, generator=generator)
-    objective = Objective(geometric())
+    objective = Objective(geometric(), ray_end="surface")
     inside = objective(scene, origins, directions, rgb, torch.full((40,), 2.0))
     assert inside is not None
     inside.backward()

@@ -11,19 +11,19 @@ from mute_slam.map.scene import Scene
 
 
 class Objective(nn.Module):
-    """Sum of ``losses`` over the rays that end inside a sub-map (None if no ray does).
-
-    A ray ends at its measured depth (the paper's "rays terminating outside all sub-maps are removed"); one
-    whose surface lies in no sub-map has nothing to learn it with. Its samples beyond a sub-map's face (up to
-    ``far_factor`` times the depth) are free space with no parameters: they carry no weight behind a learned
-    surface and no gradient. Filtering on that far bound instead, as the paper's mapping section words it, never
-    trains a surface within 0.2 x its depth of the face of the box that holds it when no sub-map lies beyond
-    (the room in the Replica layout: a wall 7 cm inside the first box's face stayed free space; filtering on the
-    surface took Depth L1 from 16.7 to 6.6 cm, see docs/measurements.md). With ``outlier_factor`` > 0, rays whose
-    rendered depth misses the measured one by that many times the median miss are left out too (the
+    """Sum of ``losses`` over the rays that reach a sub-map (None if no ray does): by default those whose far bound
+    (``far_factor`` times the measured depth) lies in one, as the paper's mapping section says; with
+    ``ray_end`` ``surface``, those whose measured surface point does (its overview: "rays terminating outside
+    all sub-maps are removed"). A ray whose surface lies in no sub-map has nothing to learn it with. Its
+    samples beyond a sub-map's face (up to ``far_factor`` times the depth) are free space with no parameters:
+    they carry no weight behind a learned surface and no gradient. Filtering on the far bound never trains a
+    surface within 0.2 x its depth of the face of the box that holds it when no sub-map lies beyond (the room
+    in the Replica layout: a wall 7 cm inside the first box's face stayed free space; filtering on the
+    surface took Depth L1 from 16.7 to 6.6 cm, see docs/measurements.md). With ``outlier_factor`` > 0, rays
+    whose rendered depth misses the measured one by that many times the median miss are left out too (the
     reference tracker's rule, 20x): rays into space the map has not learned yet, or onto moving or badly
-    measured surfaces, would otherwise drag the pose. Without a term that reads colour (depth-only
-    tracking), colour is not rendered at all.
+    measured surfaces, would otherwise drag the pose. Without a term that reads colour (depth-only tracking),
+    colour is not rendered at all.
 
     Args:
         losses: the weighted terms (:mod:`mute_slam.components.losses`).
@@ -33,7 +33,7 @@ class Objective(nn.Module):
             docs/measurements.md, "The ray filter").
     """
 
-    def __init__(self, losses: list[Loss], outlier_factor: float = 0.0, ray_end: str = "surface") -> None:
+    def __init__(self, losses: list[Loss], outlier_factor: float = 0.0, ray_end: str = "far") -> None:
         super().__init__()
         if outlier_factor < 0:
             raise DataError(f"outlier_factor must be >= 0, got {outlier_factor}")

@@ -84,8 +84,7 @@ class MuteSLAM(L.LightningModule):
         self.scene = Scene(encoder, tsdf_decoder, color_decoder, renderer if renderer is not None else TSDFRenderer())
         self.scene.check_stratified_samples(tracking.n_stratified, "tracking.n_stratified")
         self.scene.check_stratified_samples(mapping.n_stratified, "mapping.n_stratified")
-        self.tracking_objective = Objective(tracking_losses or default_tracking_losses(), tracking.outlier_factor,
-                                            ray_end="far")
+        self.tracking_objective = Objective(tracking_losses or default_tracking_losses(), tracking.outlier_factor)
         self.mapping_objective = Objective(mapping_losses or default_mapping_losses(), ray_end=mapping.ray_end)
         self.state = SLAMState(self.scene, generator=torch.Generator().manual_seed(seed),
                                tracking_generator=torch.Generator().manual_seed(seed + 1))

@@ -30,7 +30,7 @@ class FramePixels:
 
 class JointOptimisationLoop(Loop):
     """Each advance draws ``rays // len(window)`` rays from every window frame at its current pose,
-    drops rays whose surface lies outside every sub-map, and steps the map optimiser and the pose
+    drops the rays its objective filters out (``mapping.ray_end``), and steps the map optimiser and the pose
     optimiser on the objective. The first window frame's pose stays fixed (it anchors the gauge).
 
     Reads the window's poses from the trajectory and draws from the state's generator; writes the scene

@@ -63,8 +63,8 @@ class MultiMap(nn.Module):
             return (*self.submaps[owned.index(x.shape[0])].encode(x, parts), owner)
         # Points sorted by owner (stably, so each sub-map sees them in their original order), each sub-map's
         # run encoded as one slice and written straight to its rows of the output: one copy of the features
-        # forward and one gather backward, however many sub-maps (a concatenation gathered back cost four
-        # more full copies and, with three sub-maps, 30 ms per mapping iteration; see benchmarks/multimap_encode.py).
+        # forward and one gather backward, however many sub-maps (a concatenation gathered back costs more full
+        # copies: 263 against 255 ms for 80,000 points over three sub-maps, one thread; benchmarks/multimap_encode.py).
         order = torch.argsort(owner, stable=True)
         x_sorted = x.index_select(0, order)
         rows: list[torch.Tensor] = []
