@@ -69,22 +69,38 @@ CATEGORIES = [
 
 
 class PhaseTimer(SLAMHooks):
-    """Seconds of each phase, from the results the loop hands to the end hooks."""
+    """Seconds of each phase, from the results the loop hands to the end hooks; ``records`` keeps each run of a
+    phase (frame index, phase, seconds, iterations) for the growth report's split by window."""
 
     def __init__(self) -> None:
         self.seconds = {"tracking": 0.0, "mapping": 0.0, "bundle adjustment": 0.0, "loop closure": 0.0}
+        self.records: list[tuple[int, str, float, int]] = []
+
+    def _add(self, frame, phase: str, result: PhaseResult) -> None:
+        self.seconds[phase] += result.seconds
+        self.records.append((frame.index, phase, result.seconds, result.iterations))
 
     def on_tracking_end(self, frame, result: TrackingResult) -> None:
-        self.seconds["tracking"] += result.seconds
+        self._add(frame, "tracking", result)
 
     def on_mapping_end(self, frame, result: PhaseResult) -> None:
-        self.seconds["mapping"] += result.seconds
+        self._add(frame, "mapping", result)
 
     def on_bundle_adjustment_end(self, frame, result: PhaseResult) -> None:
-        self.seconds["bundle adjustment"] += result.seconds
+        self._add(frame, "bundle adjustment", result)
 
     def on_loop_closed(self, frame, result: PhaseResult) -> None:
-        self.seconds["loop closure"] += result.seconds  # pose graph and settling BA; the loop search is in "rest"
+        self._add(frame, "loop closure", result)  # pose graph and settling BA; the loop search is in "rest"
+
+    def window(self, frames: range) -> dict[str, tuple[float, float]]:
+        """Per phase over ``frames``: (seconds per frame, milliseconds per iteration): does a phase grow by
+        running more iterations or by each iteration costing more?"""
+        out = {}
+        for phase in self.seconds:
+            runs = [(s, n) for index, name, s, n in self.records if name == phase and index in frames]
+            seconds, iterations = sum(s for s, _ in runs), sum(n for _, n in runs)
+            out[phase] = (seconds / len(frames), 1000 * seconds / iterations if iterations else float("nan"))
+        return out
 
 
 def merge(base: dict, overrides: dict) -> dict:
@@ -144,6 +160,7 @@ def run(config: dict, variant: dict, profile: bool = False, growth: int = 0) -> 
         result["first_window"] = statistics.mean(seconds[1:growth + 1])
         result["last_window"] = statistics.mean(seconds[-growth:])
         result["growth"] = result["last_window"] / result["first_window"]
+        result["windows"] = (timer.window(range(1, growth + 1)), timer.window(range(frames - growth, frames)))
     if profiler:
         result["ops"] = op_shares(profiler)
     return result
@@ -220,6 +237,14 @@ def main() -> None:
     for phase in results[names[0]]["phases"]:
         label = f"  {phase} s/frame"
         print(f"{label:36s}" + "".join(f"{results[n]['phases'][phase]:{width}.3f}" for n in names))
+    if "windows" in results[names[0]]:
+        print(f"\nby phase, frames 1-{args.growth} -> last {args.growth} frames: s/frame, ms per iteration")
+        for phase in results[names[0]]["windows"][0]:
+            cells = []
+            for n in names:
+                (s0, i0), (s1, i1) = (w[phase] for w in results[n]["windows"])
+                cells.append(f"{s0:.3f} -> {s1:.3f}, {i0:.0f} -> {i1:.0f} ms")
+            print(f"  {phase:34s}" + "".join(f"{c:>{max(width, 32)}s}" for c in cells))
     if not args.no_profile:
         ops = run(config, VARIANTS[names[0]], profile=True)["ops"]
         print(f"\nops of '{names[0]}' (profiled pass, share of self CPU time):")

@@ -1,0 +1,136 @@
+"""Does a frame cost more as the map grows? The same number of frames timed on the map as it was early and
+late in one run, alternately in this one process (A B A B ...), so that the VM's drift between minutes (10-20 %)
+falls on both states alike; ``frame_time.py --growth`` compares windows minutes apart and cannot tell drift
+from growth.
+
+A first pass runs the config up to the last of ``--at`` and keeps the system's state (as a checkpoint would
+hold it) at each; every round then restores each state in turn, runs the ``--frames`` frames that follow it and
+records each phase's seconds and iterations. Reported: medians over rounds, per state, and with ``--profile``
+one profiled pass per state (PyTorch's profiler, the ops that grew most). Run, e.g.::
+
+    python benchmarks/map_growth.py --config configs/synthetic_apartment.yaml --at 100 600 --frames 10 --rounds 3
+
+The last line is ``growth: <last state's s/frame / first state's>``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import io
+import statistics
+import time
+from pathlib import Path
+
+import torch
+import yaml
+
+from frame_time import REPO, PhaseTimer, build
+from mute_slam.encoding import cpp_kernel
+from mute_slam.run_config import instantiate
+
+
+def snapshot(system) -> bytes:
+    """The system's state as a checkpoint holds it (module, optimiser, mute-slam's entry), serialised."""
+    checkpoint = {"state_dict": system.state_dict(), "optimizer": system.map_optimiser.optimizer.state_dict()}
+    system.on_save_checkpoint(checkpoint)
+    buffer = io.BytesIO()
+    torch.save(checkpoint, buffer)
+    return buffer.getvalue()
+
+
+def restore(config: dict, blob: bytes):
+    """A fresh system from the config with a snapshot loaded, as ``--ckpt_path`` resumes a run."""
+    system = instantiate(config)[0]
+    checkpoint = torch.load(io.BytesIO(blob), weights_only=False)
+    system.on_load_checkpoint(checkpoint)
+    system.load_state_dict(checkpoint["state_dict"])
+    system.map_optimiser.optimizer.load_state_dict(checkpoint["optimizer"])
+    return system
+
+
+def timed_frames(system, dataset, start: int, count: int, profile: bool = False) -> dict:
+    """Seconds per frame, and per phase seconds per frame and milliseconds per iteration, of frames
+    ``start .. start + count - 1``; with ``profile``, self CPU seconds per frame by op name."""
+    timer = PhaseTimer()
+    profiler = torch.profiler.profile(activities=[torch.profiler.ProfilerActivity.CPU]) if profile else None
+    if profiler:
+        profiler.__enter__()
+    begin = time.perf_counter()
+    for index in range(start, start + count):
+        system.step(dataset[index], timer)
+    system.slam_loop.close()
+    seconds = time.perf_counter() - begin
+    if profiler:
+        profiler.__exit__(None, None, None)
+    result = {"s_per_frame": seconds / count, "phases": timer.window(range(start, start + count)),
+              "submaps": len(system.state.scene.multimap), "keyframes": len(system.state.keyframes)}
+    if profiler:
+        result["ops"] = {e.key: e.self_cpu_time_total / 1e6 / count for e in profiler.key_averages()}
+    return result
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--config", type=Path, default=REPO / "configs" / "synthetic_apartment.yaml")
+    parser.add_argument("--root", help="--data.root for the config")
+    parser.add_argument("--at", type=int, nargs="+", default=[100, 600],
+                        help="frames after which the map's state is kept and timed (default 100 600)")
+    parser.add_argument("--frames", type=int, default=10, help="frames timed after each state (default 10)")
+    parser.add_argument("--rounds", type=int, default=3)
+    parser.add_argument("--threads", type=int, default=torch.get_num_threads())
+    parser.add_argument("--profile", action="store_true", help="one profiled pass per state: the ops that grew")
+    args = parser.parse_args()
+    torch.set_num_threads(args.threads)
+    at = sorted(args.at)
+    config = yaml.safe_load(args.config.read_text())
+    data = config["data"].setdefault("init_args", {})
+    data["max_frames"] = at[-1] + args.frames
+    if args.root:
+        data["root"] = args.root
+    print(f"{args.config.name}, states after frames {at}, {args.frames} frames each, {args.rounds} rounds, "
+          f"{torch.get_num_threads()} threads")
+    cpp_kernel.load()
+
+    torch.manual_seed(0)
+    system, dataset = build(config, {})
+    states = {}
+    for index in range(at[-1]):
+        system.step(dataset[index])
+        if index + 1 in at:
+            system.slam_loop.close()
+            states[index + 1] = snapshot(system)
+    del system
+
+    runs: dict[int, list[dict]] = {start: [] for start in at}
+    for _ in range(args.rounds):
+        for start in at:
+            runs[start].append(timed_frames(restore(config, states[start]), dataset, start, args.frames))
+
+    width = 28
+    print(f"\n{'':34s}" + "".join(f"{f'after frame {s}':>{width}s}" for s in at))
+    median = {s: statistics.median(r["s_per_frame"] for r in runs[s]) for s in at}
+    print(f"{'s/frame (median of rounds)':34s}" + "".join(f"{median[s]:{width}.3f}" for s in at))
+    print(f"{'  per round':34s}" + "".join(
+        f"{' '.join(format(r['s_per_frame'], '.3f') for r in runs[s]):>{width}s}" for s in at))
+    for key in ("submaps", "keyframes"):
+        print(f"{key:34s}" + "".join(f"{runs[s][0][key]:{width}d}" for s in at))
+    for phase in runs[at[0]][0]["phases"]:
+        cells = []
+        for s in at:
+            per_frame = statistics.median(r["phases"][phase][0] for r in runs[s])
+            per_iteration = statistics.median(r["phases"][phase][1] for r in runs[s])
+            cells.append(f"{per_frame:.3f} s, {per_iteration:.0f} ms/it")
+        print(f"  {phase:32s}" + "".join(f"{c:>{width}s}" for c in cells))
+
+    if args.profile:
+        ops = {s: timed_frames(restore(config, states[s]), dataset, s, args.frames, profile=True)["ops"] for s in at}
+        first, last = ops[at[0]], ops[at[-1]]
+        grown = sorted(set(first) | set(last), key=lambda k: last.get(k, 0) - first.get(k, 0), reverse=True)
+        print(f"\nops that grew most, self CPU ms per frame after frame {at[0]} -> after frame {at[-1]}:")
+        for key in grown[:15]:
+            print(f"  {key[:60]:60s} {1000 * first.get(key, 0):8.1f} -> {1000 * last.get(key, 0):8.1f}")
+    print(f"growth: {median[at[-1]] / median[at[0]]:.2f}")
+
+
+if __name__ == "__main__":
+    main()
