@@ -32,9 +32,10 @@ model:
   # --frames 200, 640x480, noise on), seeds 0 / 1, one thread: ATE 6.88 / 4.05 cm with 10, 1.73 / 2.34 with 20,
   # 1.2 -> 1.45 s/frame; the other difference from the synthetic config, pose rate 2e-4 in mapping, gave 5.18 cm
   # alone (seed 0) and 2.73 with 20 iterations, so it stays at the reference 1e-3.
-  # Mapping keeps a ray whose surface lies in a sub-map (not its far bound): with l = 1 m walls near a box's face
-  # stayed untrained (the room in this layout: Depth L1 16.7 -> 6.6 cm, docs/measurements.md "The ray filter").
-  mapping: {every: 5, iters: 20, rays: 2000, window: 20, first_iters: 100, ray_end: surface}
+  # Mapping keeps the far-bound ray filter (mapping.ray_end far, the default): keeping rays by their surface point
+  # fills the holes at sub-map faces (Depth L1 16.7 -> 6.6 cm on one run of the room in this layout) but on two
+  # threads it tracked at 6.35 cm against 1.63 (200 frames, seed 0; docs/measurements.md "The ray filter").
+  mapping: {every: 5, iters: 20, rays: 2000, window: 20, first_iters: 100}
   bundle_adjustment: {enabled: true, every: 20, keyframes: 40, iters: 10, rays: 4000}
 submaps: {threshold: 0.2, expand: 1.0}
 keyframes: {every: 5}

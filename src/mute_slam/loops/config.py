@@ -86,9 +86,10 @@ class MappingConfig:
         ray_end: which rays mapping and BA keep: ``far``, those whose far bound lies in a sub-map (the paper's
             mapping section; tracking always does this), or ``surface``, those whose measured surface point does.
             ``far`` never trains a wall within 0.2 x its depth of a box's face with no sub-map beyond (Replica
-            layout room, l = 1 m: Depth L1 16.7 -> 6.6 cm with ``surface``, which ``configs/replica.yaml`` uses);
-            on the synthetic apartment (300 frames, one seed) ``surface`` tracked worse, 2.25 -> 3.05 cm, so the
-            default stays ``far`` (docs/measurements.md, "The ray filter").
+            layout room, l = 1 m: Depth L1 16.7 -> 6.6 cm with ``surface`` on one run), but ``surface`` tracked
+            worse on the synthetic apartment (300 frames, one seed: 2.25 -> 3.05 cm) and on the Replica-layout
+            room (2 threads: 1.63 -> 6.35 cm), so every config keeps ``far`` (docs/measurements.md, "The ray
+            filter").
     """
 
     every: int = 5
