@@ -33,8 +33,9 @@ model:
   # 1.2 -> 1.45 s/frame; the other difference from the synthetic config, pose rate 2e-4 in mapping, gave 5.18 cm
   # alone (seed 0) and 2.73 with 20 iterations, so it stays at the reference 1e-3.
   # Mapping keeps the far-bound ray filter (mapping.ray_end far, the default): keeping rays by their surface point
-  # fills the holes at sub-map faces (Depth L1 16.7 -> 6.6 cm on one run of the room in this layout) but on two
-  # threads it tracked at 6.35 cm against 1.63 (200 frames, seed 0; docs/measurements.md "The ray filter").
+  # fills the holes at sub-map faces (Depth L1 16.7 -> 6.6 cm on one run of the room in this layout), but on two
+  # threads, 200 frames, seeds 0 / 1, it tracked at 6.35 / 2.38 cm against 1.63 / 2.94 (Depth L1 29.1 / 7.1 against
+  # 16.7 / 10.4 cm): better on one seed, far worse on the other (docs/measurements.md "The ray filter").
   mapping: {every: 5, iters: 20, rays: 2000, window: 20, first_iters: 100}
   bundle_adjustment: {enabled: true, every: 20, keyframes: 40, iters: 10, rays: 4000}
 submaps: {threshold: 0.2, expand: 1.0}

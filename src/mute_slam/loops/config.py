@@ -88,8 +88,8 @@ class MappingConfig:
             ``far`` never trains a wall within 0.2 x its depth of a box's face with no sub-map beyond (Replica
             layout room, l = 1 m: Depth L1 16.7 -> 6.6 cm with ``surface`` on one run), but ``surface`` tracked
             worse on the synthetic apartment (300 frames, one seed: 2.25 -> 3.05 cm) and on the Replica-layout
-            room (2 threads: 1.63 -> 6.35 cm), so every config keeps ``far`` (docs/measurements.md, "The ray
-            filter").
+            room (2 threads, seeds 0 / 1: 1.63 / 2.94 -> 6.35 / 2.38 cm), so every config keeps ``far``
+            (docs/measurements.md, "The ray filter").
     """
 
     every: int = 5
