@@ -69,15 +69,19 @@ CATEGORIES = [
 
 
 class PhaseTimer(SLAMHooks):
-    """Seconds of each phase, from the results the loop hands to the end hooks; ``records`` keeps each run of a
-    phase (frame index, phase, seconds, iterations) for the growth report's split by window."""
+    """Each run of a phase (frame index, phase, seconds, iterations), from the results the loop hands to the
+    end hooks: totals per phase, and the growth report's split by window."""
+
+    PHASES = ("tracking", "mapping", "bundle adjustment", "loop closure")
 
     def __init__(self) -> None:
-        self.seconds = {"tracking": 0.0, "mapping": 0.0, "bundle adjustment": 0.0, "loop closure": 0.0}
         self.records: list[tuple[int, str, float, int]] = []
 
+    @property
+    def seconds(self) -> dict[str, float]:
+        return {phase: sum(s for _, name, s, _ in self.records if name == phase) for phase in self.PHASES}
+
     def _add(self, frame, phase: str, result: PhaseResult) -> None:
-        self.seconds[phase] += result.seconds
         self.records.append((frame.index, phase, result.seconds, result.iterations))
 
     def on_tracking_end(self, frame, result: TrackingResult) -> None:
@@ -96,7 +100,7 @@ class PhaseTimer(SLAMHooks):
         """Per phase over ``frames``: (seconds per frame, milliseconds per iteration): does a phase grow by
         running more iterations or by each iteration costing more?"""
         out = {}
-        for phase in self.seconds:
+        for phase in self.PHASES:
             runs = [(s, n) for index, name, s, n in self.records if name == phase and index in frames]
             seconds, iterations = sum(s for s, _ in runs), sum(n for _, n in runs)
             out[phase] = (seconds / len(frames), 1000 * seconds / iterations if iterations else float("nan"))

@@ -25,8 +25,8 @@ import torch
 import yaml
 
 from frame_time import REPO, PhaseTimer, build
+from mute_slam.checkpoint import restore_system
 from mute_slam.encoding import cpp_kernel
-from mute_slam.run_config import instantiate
 
 
 def snapshot(system) -> bytes:
@@ -40,10 +40,8 @@ def snapshot(system) -> bytes:
 
 def restore(config: dict, blob: bytes):
     """A fresh system from the config with a snapshot loaded, as ``--ckpt_path`` resumes a run."""
-    system = instantiate(config)[0]
     checkpoint = torch.load(io.BytesIO(blob), weights_only=False)
-    system.on_load_checkpoint(checkpoint)
-    system.load_state_dict(checkpoint["state_dict"])
+    system = restore_system(config, checkpoint)
     system.map_optimiser.optimizer.load_state_dict(checkpoint["optimizer"])
     return system
 

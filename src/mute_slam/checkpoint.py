@@ -27,3 +27,14 @@ def read_checkpoint(path: str | Path) -> dict:
 def frames_done(checkpoint: dict) -> int:
     """How many frames the checkpointed run had processed: the index of the frame a resumed run starts at."""
     return int(checkpoint["mute_slam"]["loop"]["frames_done"])
+
+
+def restore_system(config: dict, checkpoint: dict):
+    """A :class:`mute_slam.system.MuteSLAM` built from run-config sections (:func:`mute_slam.run_config.read_run_config`)
+    with the checkpoint's sub-maps, decoders, poses and keyframes loaded (the optimiser's state is the caller's)."""
+    from mute_slam.run_config import instantiate
+
+    system, _ = instantiate(config)
+    system.on_load_checkpoint(checkpoint)
+    system.load_state_dict(checkpoint["state_dict"])
+    return system

@@ -9,14 +9,11 @@ from pathlib import Path
 def load_system(ckpt: Path, config: Path | None = None):
     """A :class:`mute_slam.system.MuteSLAM` rebuilt from a run's ``config.yaml`` (next to ``checkpoints/`` by
     default) with the checkpoint's sub-maps, decoders, poses and keyframes."""
-    from mute_slam.checkpoint import read_checkpoint
-    from mute_slam.run_config import instantiate, read_run_config
+    from mute_slam.checkpoint import read_checkpoint, restore_system
+    from mute_slam.run_config import read_run_config
 
     checkpoint = read_checkpoint(ckpt)
-    system, _ = instantiate(read_run_config(config or ckpt.resolve().parent.parent / "config.yaml"))
-    system.on_load_checkpoint(checkpoint)
-    system.load_state_dict(checkpoint["state_dict"])
-    return system
+    return restore_system(read_run_config(config or ckpt.resolve().parent.parent / "config.yaml"), checkpoint)
 
 
 def main(argv: list[str]) -> int:
