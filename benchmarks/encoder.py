@@ -2,7 +2,9 @@
 
 One sub-map (TSDF + colour tri-plane encoders, paper sizing) over an 8 x 6 x 4 m box; 1600 rays x 40
 samples = 64,000 ray-like points (sorted along rays from a camera inside the box), forward + backward
-with gradients for the tables and the points (as tracking needs). Run: ``python benchmarks/encoder.py``.
+with gradients for the tables and the points (as mapping with poses needs); the compiled kernel also with
+row-sparse table gradients (``mapping.sparse_tables``). Adam's step on the whole sub-map: the default and the
+fused step on dense gradients, and LazyAdam on the rows those points touch. Run: ``python benchmarks/encoder.py``.
 """
 
 from __future__ import annotations
@@ -17,6 +19,7 @@ import mute_slam  # noqa: F401 - flushes denormals before any parallel op
 from mute_slam.components import TriPlaneHashEncoder
 from mute_slam.encoding import cpp_kernel
 from mute_slam.map import SubMap
+from mute_slam.map.lazy_adam import LazyAdam
 from mute_slam.runtime import make_adam
 
 BOX = torch.tensor([[-4.0, -3.0, -2.0], [4.0, 3.0, 2.0]])
@@ -47,7 +50,7 @@ def time_ms(fn, reps: int, warmup: int = 2) -> float:
 def encoder_step(submap: SubMap, points: torch.Tensor):
     def run():
         x = points.clone().requires_grad_()
-        loss = submap.tsdf_encoder(x).square().sum() + submap.color_encoder(x).square().sum()
+        loss = sum(features.square().sum() for features in submap.encode(x))
         submap.zero_grad(set_to_none=True)
         loss.backward()
 
@@ -72,6 +75,11 @@ def main() -> None:
         submap = SubMap(BOX, lambda bound: TriPlaneHashEncoder(bound, backend=backend))
         reps = max(3, args.reps // 2) if backend == "reference" else args.reps
         rows.append((f"encoder fwd+bwd, {label}", time_ms(encoder_step(submap, points), reps)))
+        if backend == "cpp":
+            submap.tsdf_encoder.sparse_grad = submap.color_encoder.sparse_grad = True
+            rows.append(("encoder fwd+bwd, compiled, row-sparse", time_ms(encoder_step(submap, points), reps)))
+            encoder_step(submap, points)()
+            sparse_grads = [p.grad for p in submap.parameters()]
 
     params = list(SubMap(BOX, TriPlaneHashEncoder).parameters())
     for p in params:
@@ -81,6 +89,12 @@ def main() -> None:
     fused = make_adam(params, lr=5e-3)
     adam_rows = [("Adam step, default (for-loop)", time_ms(default.step, args.reps)),
                  ("Adam step, fused", time_ms(fused.step, args.reps))]
+    if cpp_kernel.available():
+        for p, grad in zip(params, sparse_grads):
+            p.grad = grad
+        touched = sum(g._nnz() for g in sparse_grads) / sum(p.shape[0] * p.shape[1] for p in params)
+        lazy = make_adam(params, LazyAdam, lr=5e-3)
+        adam_rows.append((f"Adam step, lazy ({100 * touched:.0f} % rows)", time_ms(lazy.step, args.reps)))
 
     print(f"threads {torch.get_num_threads()}, points {points.shape[0]}, sub-map parameters {n_params / 1e6:.2f} M")
     naive = rows[0][1]

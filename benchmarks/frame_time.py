@@ -44,6 +44,8 @@ VARIANTS: dict[str, dict] = {
     "early_stop_6e-4": {"tracking": {"stop_below": 6e-4}},
     "separate_lookups": {"_shared_lookup": False},
     "concurrent": {"concurrency": {"enabled": True}},
+    "sparse_tables": {"mapping": {"sparse_tables": True}},  # row-sparse table gradients, lazy Adam
+    "dense_tables": {"mapping": {"sparse_tables": False}},  # dense table gradients, Adam over whole tables
     "no_relocalisation": {"relocalisation": {"enabled": False}},  # no relocalisation (loop closure keeps features)
     "no_loop_closure": {"loop_closure": {"enabled": False}},  # no loop search at keyframes
     "no_places": {"relocalisation": {"enabled": False}, "loop_closure": {"enabled": False}},  # no place features
@@ -114,10 +116,14 @@ def merge(base: dict, overrides: dict) -> dict:
     return out
 
 
-def build(config: dict, variant: dict):
+def variant_config(config: dict, variant: dict) -> dict:
+    """The config with a variant's overrides merged into ``model`` (and SubMap.shared_lookup set as it asks)."""
     SubMap.shared_lookup = variant.get("_shared_lookup", True)
-    config = merge(config, {"model": {k: v for k, v in variant.items() if not k.startswith("_")}})
-    model, data = instantiate(config, with_data=True)
+    return merge(config, {"model": {k: v for k, v in variant.items() if not k.startswith("_")}})
+
+
+def build(config: dict, variant: dict):
+    model, data = instantiate(variant_config(config, variant), with_data=True)
     return model, data.dataset
 
 

@@ -5,12 +5,15 @@ from growth.
 
 A first pass runs the config up to the last of ``--at`` and keeps the system's state (as a checkpoint would
 hold it) at each; every round then restores each state in turn, runs the ``--frames`` frames that follow it and
-records each phase's seconds and iterations. Reported: medians over rounds, per state, and with ``--profile``
-one profiled pass per state (PyTorch's profiler, the ops that grew most). Run, e.g.::
+records each phase's seconds and iterations. With ``--variants`` (frame_time.py's) every state is timed under
+each variant in turn (the states themselves come from one pass of the config as it is). Reported: medians over
+rounds, per variant and state, and with ``--profile`` one profiled pass per state of the first variant (PyTorch's
+profiler, the ops that grew most). Run, e.g.::
 
     python benchmarks/map_growth.py --config configs/synthetic_apartment.yaml --at 100 600 --frames 10 --rounds 3
+    python benchmarks/map_growth.py --at 1 550 --frames 50 --rounds 2 --variants dense_tables sparse_tables
 
-The last line is ``growth: <last state's s/frame / first state's>``.
+The last line is ``growth: <last state's s/frame / first state's>`` of the first variant.
 """
 
 from __future__ import annotations
@@ -24,9 +27,10 @@ from pathlib import Path
 import torch
 import yaml
 
-from frame_time import REPO, PhaseTimer, build
+from frame_time import REPO, VARIANTS, PhaseTimer, build, variant_config
 from mute_slam.checkpoint import restore_system
 from mute_slam.encoding import cpp_kernel
+from mute_slam.map.submap import SubMap
 
 
 def snapshot(system) -> bytes:
@@ -67,6 +71,27 @@ def timed_frames(system, dataset, start: int, count: int, profile: bool = False)
     return result
 
 
+def report(name: str, at: list[int], runs: dict[int, list[dict]]) -> None:
+    """One variant's table: per state, s/frame (median and per round), map size, and per phase s/frame and ms
+    per iteration."""
+    width = 28
+    print(f"\n{name:34s}" + "".join(f"{f'after frame {s}':>{width}s}" for s in at))
+    median = {s: statistics.median(r["s_per_frame"] for r in runs[s]) for s in at}
+    print(f"{'s/frame (median of rounds)':34s}" + "".join(f"{median[s]:{width}.3f}" for s in at))
+    print(f"{'  per round':34s}" + "".join(
+        f"{' '.join(format(r['s_per_frame'], '.3f') for r in runs[s]):>{width}s}" for s in at))
+    for key in ("submaps", "keyframes"):
+        print(f"{key:34s}" + "".join(f"{runs[s][0][key]:{width}d}" for s in at))
+    for phase in runs[at[0]][0]["phases"]:
+        cells = []
+        for s in at:
+            per_frame = statistics.median(r["phases"][phase][0] for r in runs[s])
+            per_iteration = statistics.median(r["phases"][phase][1] for r in runs[s])
+            cells.append(f"{per_frame:.3f} s, {per_iteration:.0f} ms/it")
+        print(f"  {phase:32s}" + "".join(f"{c:>{width}s}" for c in cells))
+    print(f"{'growth':34s}{median[at[-1]] / median[at[0]]:{width}.2f}")
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--config", type=Path, default=REPO / "configs" / "synthetic_apartment.yaml")
@@ -76,6 +101,7 @@ def main() -> None:
     parser.add_argument("--frames", type=int, default=10, help="frames timed after each state (default 10)")
     parser.add_argument("--rounds", type=int, default=3)
     parser.add_argument("--threads", type=int, default=torch.get_num_threads())
+    parser.add_argument("--variants", nargs="+", default=["default"], choices=list(VARIANTS))
     parser.add_argument("--profile", action="store_true", help="one profiled pass per state: the ops that grew")
     args = parser.parse_args()
     torch.set_num_threads(args.threads)
@@ -99,29 +125,22 @@ def main() -> None:
             states[index + 1] = snapshot(system)
     del system
 
-    runs: dict[int, list[dict]] = {start: [] for start in at}
+    configs = {name: variant_config(config, VARIANTS[name]) for name in args.variants}
+    runs: dict[tuple[str, int], list[dict]] = {(name, start): [] for name in args.variants for start in at}
     for _ in range(args.rounds):
-        for start in at:
-            runs[start].append(timed_frames(restore(config, states[start]), dataset, start, args.frames))
-
-    width = 28
-    print(f"\n{'':34s}" + "".join(f"{f'after frame {s}':>{width}s}" for s in at))
-    median = {s: statistics.median(r["s_per_frame"] for r in runs[s]) for s in at}
-    print(f"{'s/frame (median of rounds)':34s}" + "".join(f"{median[s]:{width}.3f}" for s in at))
-    print(f"{'  per round':34s}" + "".join(
-        f"{' '.join(format(r['s_per_frame'], '.3f') for r in runs[s]):>{width}s}" for s in at))
-    for key in ("submaps", "keyframes"):
-        print(f"{key:34s}" + "".join(f"{runs[s][0][key]:{width}d}" for s in at))
-    for phase in runs[at[0]][0]["phases"]:
-        cells = []
-        for s in at:
-            per_frame = statistics.median(r["phases"][phase][0] for r in runs[s])
-            per_iteration = statistics.median(r["phases"][phase][1] for r in runs[s])
-            cells.append(f"{per_frame:.3f} s, {per_iteration:.0f} ms/it")
-        print(f"  {phase:32s}" + "".join(f"{c:>{width}s}" for c in cells))
+        for name in args.variants:
+            for start in at:
+                SubMap.shared_lookup = VARIANTS[name].get("_shared_lookup", True)
+                runs[name, start].append(timed_frames(restore(configs[name], states[start]), dataset, start,
+                                                      args.frames))
+    for name in args.variants:
+        report(name, at, {s: runs[name, s] for s in at})
+    median = {s: statistics.median(r["s_per_frame"] for r in runs[args.variants[0], s]) for s in at}
 
     if args.profile:
-        ops = {s: timed_frames(restore(config, states[s]), dataset, s, args.frames, profile=True)["ops"] for s in at}
+        SubMap.shared_lookup = VARIANTS[args.variants[0]].get("_shared_lookup", True)
+        ops = {s: timed_frames(restore(configs[args.variants[0]], states[s]), dataset, s, args.frames,
+                               profile=True)["ops"] for s in at}
         first, last = ops[at[0]], ops[at[-1]]
         grown = sorted(set(first) | set(last), key=lambda k: last.get(k, 0) - first.get(k, 0), reverse=True)
         print(f"\nops that grew most, self CPU ms per frame after frame {at[0]} -> after frame {at[-1]}:")

@@ -27,12 +27,13 @@ def ieee_denormals():
         torch.set_flush_denormal(_flushing)
 
 
-def make_adam(params: Iterable, **kwargs) -> torch.optim.Adam:
-    """``torch.optim.Adam`` with the fused step where every parameter is on CPU (about 6x faster there).
+def make_adam(params: Iterable, adam: type[torch.optim.Adam] = torch.optim.Adam, **kwargs) -> torch.optim.Adam:
+    """``adam`` (``torch.optim.Adam`` or a subclass) with the fused step where every parameter is on CPU (about 6x
+    faster there).
 
     ``params`` may be tensors or param-group dicts; groups added later keep the same implementation.
     """
     params = list(params)
     tensors = [p for group in params for p in (group["params"] if isinstance(group, dict) else [group])]
     on_cpu = bool(tensors) and all(t.device.type == "cpu" for t in tensors)
-    return torch.optim.Adam(params, fused=on_cpu or None, **kwargs)
+    return adam(params, fused=on_cpu or None, **kwargs)

@@ -82,6 +82,7 @@ class MuteSLAM(L.LightningModule):
         super().__init__()
         self.automatic_optimization = False
         self.scene = Scene(encoder, tsdf_decoder, color_decoder, renderer if renderer is not None else TSDFRenderer())
+        self.scene.multimap.sparse_grad = mapping.sparse_tables
         self.scene.check_stratified_samples(tracking.n_stratified, "tracking.n_stratified")
         self.scene.check_stratified_samples(mapping.n_stratified, "mapping.n_stratified")
         self.tracking_objective = Objective(tracking_losses or default_tracking_losses(), tracking.outlier_factor)

@@ -201,3 +201,38 @@ def test_table_and_point_gradients_in_one_pass_equal_the_separate_passes(cls):
     finally:
         torch.set_num_threads(threads)
     assert torch.equal(other[0], table_grad) and torch.equal(other[1], point_grad)  # independent of the thread count
+
+
+@pytest.mark.parametrize("cls", [TriPlaneHashEncoder, GridHashEncoder])
+@pytest.mark.parametrize("with_points", [False, True])
+def test_row_sparse_table_gradients_equal_the_dense_ones(cls, with_points):
+    # mapping.sparse_tables: the kernel lists only the touched rows, in order, with the dense gradient's sums;
+    # the point gradient (mapping with poses takes the fused pass) is unchanged.
+    if not cpp_kernel.available():
+        pytest.skip(f"compiled kernel unavailable: {cpp_kernel.failure()}")
+    from mute_slam.map.submap import SubMap
+
+    torch.manual_seed(7)
+    submap = SubMap(BOX, lambda box: cls(box, backend="cpp", init_scale=0.5))
+    x = torch.cat([_points(2000, seed=4), BOX[1][None] + 0.1])  # the last point is outside the box
+    weights = [torch.randn(2001, submap.tsdf_encoder.out_dim, generator=torch.Generator().manual_seed(s))
+               for s in (1, 2)]
+    tables = [submap.tsdf_encoder.table, submap.color_encoder.table]
+
+    def grads(sparse: bool):
+        submap.tsdf_encoder.sparse_grad = submap.color_encoder.sparse_grad = sparse
+        points = x.clone().requires_grad_(with_points)
+        tsdf, color = submap.encode(points)
+        loss = (tsdf * weights[0]).sum() + (color * weights[1]).sum()
+        return torch.autograd.grad(loss, tables + ([points] if with_points else []))
+
+    dense, sparse, again = grads(False), grads(True), grads(True)
+    for d, s, a in zip(dense[:2], sparse[:2], again[:2]):
+        assert s.is_sparse and not d.is_sparse
+        assert torch.equal(s.to_dense(), d)  # the same sums in the same order
+        rows = s._indices()[0] * d.shape[1] + s._indices()[1]
+        assert bool((rows[1:] > rows[:-1]).all())  # each row once, ascending
+        assert s._nnz() == int((d != 0).any(-1).sum()) < d.shape[0] * d.shape[1]  # the touched rows, not all
+        assert torch.equal(a.to_dense(), d)  # the scratch gradient was left all zero
+    if with_points:
+        assert torch.equal(sparse[2], dense[2])

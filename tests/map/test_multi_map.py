@@ -100,3 +100,13 @@ def test_a_batch_over_several_submaps_equals_encoding_each_owner_alone():
     batch, alone = grads(lambda points: multi.encode(points)[:2]), grads(each_alone)
     assert all(a is not None and torch.equal(a, b) for a, b in zip(batch, alone))
     assert torch.all(batch[0][owner == -1] == 0) and batch[2][owner == -1].abs().sum() == 0
+
+
+def test_sparse_grad_reaches_every_submaps_encoders():
+    # mapping.sparse_tables sets the multi-map's flag before any sub-map exists; sub-maps added later (at run time,
+    # or from a checkpoint) take it too.
+    multi = MultiMap(FACTORY, sparse_grad=True)
+    multi.add_submap(torch.tensor([[0.0, 0.0, 0.0], [2.0, 2.0, 2.0]]))
+    multi.add_submap(torch.tensor([[1.0, 0.0, 0.0], [3.0, 2.0, 2.0]]))
+    assert all(s.tsdf_encoder.sparse_grad and s.color_encoder.sparse_grad for s in multi.submaps)
+    assert not MultiMap(FACTORY).sparse_grad

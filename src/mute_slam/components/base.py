@@ -23,6 +23,11 @@ class Encoder(nn.Module):
         bound: (2, 3) axis-aligned box in world metres, ``[min; max]``.
     """
 
+    # Set by the multi-map (``mapping.sparse_tables``): an encoder whose parameters are tables may then give
+    # row-sparse gradients (the rows a batch touched, as nn.Embedding's ``sparse``); the map optimiser's lazy
+    # Adam takes sparse and dense gradients alike, so an encoder that ignores it stays correct.
+    sparse_grad: bool = False
+
     def __init__(self, bound: torch.Tensor) -> None:
         super().__init__()
         bound = torch.as_tensor(bound, dtype=torch.float32)

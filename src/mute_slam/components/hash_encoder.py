@@ -83,7 +83,7 @@ class HashGridEncoder(Encoder):
         tables = [self.table, *(other.table for other in others)]
         # Every backend gives zeros to a point with a grid coordinate outside [0, 1], so a point outside the
         # box gets zeros even where it projects inside some plane.
-        return hash_grid_encode_tables(tables, self.grid_coordinates(u), self.layout, self.backend)
+        return hash_grid_encode_tables(tables, self.grid_coordinates(u), self.layout, self.backend, self.sparse_grad)
 
     def count_collisions(self, x: torch.Tensor) -> int:
         """Table rows that two or more distinct grid vertices of the points ``x`` (N, 3) share.

@@ -50,13 +50,15 @@ def hash_grid_encode(
 
 
 def hash_grid_encode_tables(
-    tables: list[torch.Tensor], coords: torch.Tensor, layout: HashGridLayout, backend: str = "auto"
+    tables: list[torch.Tensor], coords: torch.Tensor, layout: HashGridLayout, backend: str = "auto",
+    sparse_grad: bool = False,
 ) -> list[torch.Tensor]:
     """:func:`hash_grid_encode` of several tables of one layout at the same coordinates; the compiled kernel
-    computes the corners once for all of them (a sub-map's TSDF and colour tables)."""
+    computes the corners once for all of them (a sub-map's TSDF and colour tables). ``sparse_grad``: the compiled
+    kernel gives row-sparse table gradients (the other backends dense ones)."""
     chosen = resolve_backend(backend, tables[0].device)
     if chosen == "cpp" and all(t.dtype == torch.float32 for t in tables):
-        return cpp_kernel.encode_cpp_tables(tables, coords, layout)
+        return cpp_kernel.encode_cpp_tables(tables, coords, layout, sparse_grad)
     if chosen == "reference":
         return [encode_reference(t, coords, layout) for t in tables]
     return [encode_grid_sample(t, coords, layout) for t in tables]

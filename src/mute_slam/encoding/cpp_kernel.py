@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import weakref
 from pathlib import Path
 
 import torch
@@ -25,12 +26,28 @@ def available() -> bool:
     return load() is not None
 
 
+# Per table (by id), the all-zero gradient the row-sparse backward adds into and zeros again (see
+# hash_grid_cpu.cpp's RowSparse): kept between calls, so no call fills a whole table; it goes with its table.
+_scratch: dict[int, tuple[weakref.ref, torch.Tensor]] = {}
+
+
+def _scratch_for(table: torch.Tensor) -> torch.Tensor:
+    held = _scratch.get(id(table))
+    if held is None or held[0]() is not table:
+        key = id(table)
+        gone = lambda _ref, key=key: _scratch.pop(key, None)  # noqa: E731
+        held = _scratch[key] = (weakref.ref(table, gone), torch.zeros_like(table, memory_format=torch.contiguous_format))
+    return held[1]
+
+
 class _HashGridFunction(torch.autograd.Function):
-    """Features of one or more tables of one layout at the same coordinates (one corner pass for all)."""
+    """Features of one or more tables of one layout at the same coordinates (one corner pass for all); with
+    ``sparse`` the tables' gradients are row-sparse COO tensors of the rows the points touched."""
 
     @staticmethod
-    def forward(ctx, coords, resolution, offset, size, *tables):  # noqa: D102
+    def forward(ctx, coords, sparse, resolution, offset, size, *tables):  # noqa: D102
         ctx.save_for_backward(coords, resolution, offset, size)
+        ctx.sparse = sparse
         # The tables are kept without autograd's version check: a tracker running beside the mapper reads
         # them while the mapper's Adam updates them in place (the paper's design), and its backward pass only
         # needs the rows as they are then.
@@ -41,20 +58,27 @@ class _HashGridFunction(torch.autograd.Function):
     def backward(ctx, *grad_outs):  # noqa: D102
         coords, resolution, offset, size = ctx.saved_tensors
         tables = ctx.tables
-        need_coords, need_tables = ctx.needs_input_grad[0], list(ctx.needs_input_grad[4:])
-        *grad_tables, grad_coords = load().backward(list(grad_outs), list(tables), coords, resolution, offset, size,
-                                                    need_tables, need_coords)
-        return ((grad_coords if need_coords else None), None, None, None,
+        need_coords, need_tables = ctx.needs_input_grad[0], list(ctx.needs_input_grad[5:])
+        scratch = [_scratch_for(t) for t in tables] if ctx.sparse and any(need_tables) else []
+        *grad_tables, grad_coords, indices = load().backward(
+            list(grad_outs), list(tables), coords, resolution, offset, size, need_tables, need_coords, scratch)
+        if ctx.sparse:  # the kernel lists each touched row once, in order: already coalesced
+            grad_tables = [torch.sparse_coo_tensor(indices, g, tables[0].shape, is_coalesced=True,
+                                                   check_invariants=False) if need else None
+                           for g, need in zip(grad_tables, need_tables)]
+        return ((grad_coords if need_coords else None), None, None, None, None,
                 *(g if need else None for g, need in zip(grad_tables, need_tables)))
 
 
-def encode_cpp(table: torch.Tensor, coords: torch.Tensor, layout: HashGridLayout) -> torch.Tensor:
-    """Same contract as :func:`mute_slam.encoding.reference.encode_reference`; CPU float32 only."""
-    return encode_cpp_tables([table], coords, layout)[0]
+def encode_cpp(table: torch.Tensor, coords: torch.Tensor, layout: HashGridLayout, sparse: bool = False) -> torch.Tensor:
+    """Same contract as :func:`mute_slam.encoding.reference.encode_reference`; CPU float32 only. ``sparse``: the
+    table's gradient is row-sparse (see :class:`_HashGridFunction`)."""
+    return encode_cpp_tables([table], coords, layout, sparse)[0]
 
 
-def encode_cpp_tables(tables: list[torch.Tensor], coords: torch.Tensor, layout: HashGridLayout) -> list[torch.Tensor]:
+def encode_cpp_tables(tables: list[torch.Tensor], coords: torch.Tensor, layout: HashGridLayout,
+                      sparse: bool = False) -> list[torch.Tensor]:
     """:func:`encode_cpp` of one or two tables of ``layout`` at the same ``coords``, in one kernel pass."""
     if load() is None:
         raise RuntimeError(f"the compiled hash-grid kernel is unavailable ({failure()})")
-    return list(_HashGridFunction.apply(coords, *layout.level_tensors(), *tables))
+    return list(_HashGridFunction.apply(coords, sparse, *layout.level_tensors(), *tables))

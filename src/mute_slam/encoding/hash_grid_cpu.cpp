@@ -17,11 +17,15 @@
 // gradient runs level-major inside chunks of points that each thread owns, so its sums do not depend on the
 // thread count. Where both gradients are needed (mapping with poses) one pass serves both (fused_backward_impl).
 // Every pass tests each point's coordinates once (inside_mask), not once per level.
+// The table gradient can also come back row-sparse (RowSparse): only the rows the points touched, in row order,
+// with the same sums as the dense gradient; mapping's lazy Adam then updates those rows alone, so no pass goes
+// over a whole table (no zero fill, no full-table optimiser step).
 #include <torch/extension.h>
 #include <omp.h>
 #include <xmmintrin.h>
 #include <pmmintrin.h>
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <type_traits>
 #include <vector>
@@ -226,14 +230,72 @@ void coords_backward_impl(const std::vector<const float*>& grad_outs, const std:
   }
 }
 
+// Where the table passes add a weighted output gradient: row(g, r) is table g's gradient row r (rows counted
+// over (P, E)). A job owns its rows, so neither sink needs atomics.
+struct DenseRows {  // the whole (P, E, F) gradient of every table, zero-filled
+  const std::vector<float*>& grads;
+  int64_t F;
+  float* row(int64_t g, int64_t r) { return grads[g] + r * F; }
+};
+
+// The row-sparse gradient: sums go to a persistent all-zero scratch gradient per table (the caller's, so no
+// zero fill of a whole table per call) and mark the rows they touch; gather() lists the touched rows in row order
+// with their sums and zeros them in the scratch again.
+struct RowSparse {
+  const std::vector<float*>& scratch;  // (P, E, F) per table, null where no gradient is needed
+  int64_t F;
+  std::vector<char> touched;  // (P * E)
+
+  float* row(int64_t g, int64_t r) {
+    touched[r] = 1;
+    return scratch[g] + r * F;
+  }
+
+  // indices (2, nnz): sub-grid and row of every touched row, ascending; out[g] (nnz, F). ranges: (first row, row
+  // count) of every (sub-grid, level), in row order.
+  void gather(const std::vector<std::array<int64_t, 2>>& ranges, int64_t E, torch::Tensor& indices,
+              std::vector<torch::Tensor>& out) {
+    const int64_t R = ranges.size(), G = scratch.size();
+    std::vector<int64_t> start(R + 1, 0);
+#pragma omp parallel for schedule(dynamic)
+    for (int64_t i = 0; i < R; ++i)
+      start[i + 1] = std::count(touched.begin() + ranges[i][0], touched.begin() + ranges[i][0] + ranges[i][1], 1);
+    for (int64_t i = 0; i < R; ++i) start[i + 1] += start[i];
+    const int64_t nnz = start[R];
+    indices = torch::empty({2, nnz}, torch::kInt64);
+    int64_t* sub_grid = indices.data_ptr<int64_t>();
+    int64_t* row_in_grid = sub_grid + nnz;
+    std::vector<float*> dst(G, nullptr);
+    for (int64_t g = 0; g < G; ++g) {
+      out.push_back(scratch[g] ? torch::empty({nnz, F}, torch::kFloat32) : torch::Tensor());
+      if (scratch[g]) dst[g] = out.back().data_ptr<float>();
+    }
+#pragma omp parallel for schedule(dynamic)
+    for (int64_t i = 0; i < R; ++i) {
+      int64_t at = start[i];
+      for (int64_t r = ranges[i][0]; r < ranges[i][0] + ranges[i][1]; ++r) {
+        if (!touched[r]) continue;
+        sub_grid[at] = r / E;
+        row_in_grid[at] = r % E;
+        for (int64_t g = 0; g < G; ++g) {
+          if (!dst[g]) continue;
+          std::copy_n(scratch[g] + r * F, F, dst[g] + at * F);
+          std::fill_n(scratch[g] + r * F, F, 0.f);
+        }
+        ++at;
+      }
+    }
+  }
+};
+
 // The table gradient: one (level, sub-grid) job per task, finest levels first (they miss the cache most). A
 // job owns a disjoint slice of every table gradient, so the scatter needs no atomics. grad_levels holds each
 // table's output gradient level-major, (L, N, F), so a job reads it contiguously.
-template <int D, int F>
-void table_backward_impl(const std::vector<const float*>& grad_levels, const float* coords,
-                         const std::vector<float*>& grad_tables, int64_t N, int64_t P, int64_t E,
+template <int D, int F, typename Sink>
+void table_backward_impl(const std::vector<const float*>& grad_levels, const float* coords, Sink& sink,
+                         const std::vector<char>& need, int64_t N, int64_t P, int64_t E,
                          const std::vector<Level>& levels) {
-  const int64_t L = levels.size(), G = grad_tables.size();
+  const int64_t L = levels.size(), G = need.size();
   const std::vector<char> in = inside_mask(coords, N, P * D);
 #pragma omp parallel
   {
@@ -248,11 +310,10 @@ void table_backward_impl(const std::vector<const float*>& grad_levels, const flo
         if (!in[n]) continue;
         corners<D>(coords + (n * P + p) * D, lv, index, weight, frac);
         for (int64_t g = 0; g < G; ++g) {
-          if (!grad_tables[g]) continue;
+          if (!need[g]) continue;
           const float* go = grad_levels[g] + (l * N + n) * F;
-          float* grad_rows = grad_tables[g] + (p * E + lv.offset) * F;
           for (int k = 0; k < (1 << D); ++k) {
-            float* row = grad_rows + index[k] * F;
+            float* row = sink.row(g, p * E + lv.offset + index[k]);
             for (int f = 0; f < F; ++f) row[f] += weight[k] * go[f];
           }
         }
@@ -269,9 +330,9 @@ void table_backward_impl(const std::vector<const float*>& grad_levels, const flo
 // does not depend on the thread count.
 constexpr int64_t kBlocks = 4;
 
-template <int D, int F>
+template <int D, int F, typename Sink>
 void fused_backward_impl(const std::vector<const float*>& grad_levels, const std::vector<const float*>& tables,
-                         const float* coords, const std::vector<float*>& grad_tables, float* partial,
+                         const float* coords, Sink& sink, const std::vector<char>& need, float* partial,
                          float* grad_coords, int64_t N, int64_t P, int64_t E, const std::vector<Level>& levels) {
   const int64_t L = levels.size(), G = tables.size();
   const std::vector<char> in = inside_mask(coords, N, P * D);
@@ -294,13 +355,12 @@ void fused_backward_impl(const std::vector<const float*>& grad_levels, const std
           for (int64_t g = 0; g < G; ++g) {
             const float* go = grad_levels[g] + (l * N + n) * F;
             const float* rows = tables[g] + (p * E + lv.offset) * F;
-            float* grad_rows = grad_tables[g] ? grad_tables[g] + (p * E + lv.offset) * F : nullptr;
             for (int k = 0; k < (1 << D); ++k) {
               const float* row = rows + index[k] * F;
               float dot = 0.f;
               for (int f = 0; f < F; ++f) dot += go[f] * row[f];
-              if (grad_rows) {
-                float* grad_row = grad_rows + index[k] * F;
+              if (need[g]) {
+                float* grad_row = sink.row(g, p * E + lv.offset + index[k]);
                 for (int f = 0; f < F; ++f) grad_row[f] += weight[k] * go[f];
               }
               add_weight_grad<D>(k, dot, frac, level_grad);
@@ -367,56 +427,86 @@ std::vector<torch::Tensor> forward(std::vector<torch::Tensor> tables, torch::Ten
   return outs;
 }
 
-// Returns the G table gradients (undefined where not needed) and the coordinate gradient (or undefined).
+// Returns the G table gradients (undefined where not needed), the coordinate gradient (or undefined), and, given
+// scratch gradients (all zero, one per table, see RowSparse), the indices (2, nnz) of the touched (sub-grid, row)
+// pairs: each table gradient is then its (nnz, F) values there.
 std::vector<torch::Tensor> backward(std::vector<torch::Tensor> grad_outs, std::vector<torch::Tensor> tables,
                                     torch::Tensor coords, torch::Tensor resolution, torch::Tensor offset,
-                                    torch::Tensor size, std::vector<bool> need_tables, bool need_coords) {
+                                    torch::Tensor size, std::vector<bool> need_tables, bool need_coords,
+                                    std::vector<torch::Tensor> scratch) {
   TORCH_CHECK(grad_outs.size() == tables.size() && need_tables.size() == tables.size(),
               "hash_grid_cpu: one gradient and one flag per table");
   coords = coords.contiguous();
   const int64_t N = coords.size(0), P = coords.size(1), D = coords.size(2);
-  const int64_t E = tables[0].size(1), F = tables[0].size(2);
+  const int64_t E = tables[0].size(1), F = tables[0].size(2), G = tables.size();
   const auto levels = make_levels(resolution, offset, size, D);
   const int64_t L = levels.size();
   std::vector<const float*> grad_ptrs, table_ptrs, level_ptrs;
   std::vector<float*> grad_table_ptrs;
-  std::vector<torch::Tensor> results, grad_levels;
-  const bool any_table = std::find(need_tables.begin(), need_tables.end(), true) != need_tables.end();
+  std::vector<torch::Tensor> dense, grad_levels;
+  const std::vector<char> need(need_tables.begin(), need_tables.end());
+  const bool any_table = std::find(need.begin(), need.end(), 1) != need.end();
   const bool fused = any_table && need_coords;  // both gradients in one pass (fused_backward_impl)
-  for (size_t g = 0; g < tables.size(); ++g) {
+  const bool sparse = any_table && !scratch.empty();
+  TORCH_CHECK(scratch.empty() || static_cast<int64_t>(scratch.size()) == G, "hash_grid_cpu: one scratch per table");
+  std::vector<float*> scratch_ptrs(G, nullptr);
+  for (int64_t g = 0; g < G; ++g) {
     check_inputs(tables[g], coords);
     tables[g] = tables[g].contiguous();
     grad_outs[g] = grad_outs[g].contiguous();
     table_ptrs.push_back(tables[g].data_ptr<float>());
     grad_ptrs.push_back(grad_outs[g].data_ptr<float>());
-    results.push_back(need_tables[g] ? torch::zeros_like(tables[g]) : torch::Tensor());
-    grad_table_ptrs.push_back(need_tables[g] ? results.back().data_ptr<float>() : nullptr);
+    dense.push_back(need[g] && !sparse ? torch::zeros_like(tables[g]) : torch::Tensor());
+    if (sparse && need[g]) {
+      TORCH_CHECK(scratch[g].is_contiguous() && scratch[g].sizes() == tables[g].sizes() &&
+                  scratch[g].scalar_type() == torch::kFloat32, "hash_grid_cpu: scratch shaped as its table");
+      scratch_ptrs[g] = scratch[g].data_ptr<float>();
+    }
+    grad_table_ptrs.push_back(dense.back().defined() ? dense.back().data_ptr<float>() : nullptr);
     // Level-major copy of the output gradient for the table pass (one transpose instead of L * P strided reads).
-    const bool level_copy = need_tables[g] || fused;
+    const bool level_copy = need[g] || fused;
     grad_levels.push_back(level_copy ? torch::empty({L, N, F}, grad_outs[g].options()) : torch::Tensor());
     level_ptrs.push_back(level_copy ? grad_levels.back().data_ptr<float>() : nullptr);
   }
   torch::Tensor grad_coords = need_coords ? torch::empty_like(coords) : torch::Tensor();
   torch::Tensor partial = fused ? torch::zeros({kBlocks, P, N, D}, coords.options()) : torch::Tensor();
+  torch::Tensor indices;
+  std::vector<torch::Tensor> results;
   {
     pybind11::gil_scoped_release release;
-    for (size_t g = 0; g < tables.size(); ++g)
+    for (int64_t g = 0; g < G; ++g)
       if (level_ptrs[g]) level_major(grad_ptrs[g], grad_levels[g].data_ptr<float>(), N, L, F);
+    // The table pass (fused with the point gradient where that is needed too) into sink.
+    auto table_pass = [&](auto d, auto f, auto& sink) {
+      constexpr int kD = decltype(d)::value, kF = decltype(f)::value;
+      if (fused)
+        fused_backward_impl<kD, kF>(level_ptrs, table_ptrs, coords.data_ptr<float>(), sink, need,
+                                    partial.data_ptr<float>(), grad_coords.data_ptr<float>(), N, P, E, levels);
+      else
+        table_backward_impl<kD, kF>(level_ptrs, coords.data_ptr<float>(), sink, need, N, P, E, levels);
+    };
     dispatch(D, F, [&](auto d, auto f) {
       constexpr int kD = decltype(d)::value, kF = decltype(f)::value;
-      if (fused) {
-        fused_backward_impl<kD, kF>(level_ptrs, table_ptrs, coords.data_ptr<float>(), grad_table_ptrs,
-                                    partial.data_ptr<float>(), grad_coords.data_ptr<float>(), N, P, E, levels);
-        return;
+      if (sparse) {
+        RowSparse sink{scratch_ptrs, F, std::vector<char>(P * E, 0)};
+        table_pass(d, f, sink);
+        std::vector<std::array<int64_t, 2>> ranges;
+        for (int64_t p = 0; p < P; ++p)
+          for (int64_t l = 0; l < L; ++l) ranges.push_back({p * E + levels[l].offset, levels[l].size});
+        sink.gather(ranges, E, indices, results);
+      } else if (any_table) {
+        DenseRows sink{grad_table_ptrs, F};
+        table_pass(d, f, sink);
+        results = dense;
       }
-      if (any_table)
-        table_backward_impl<kD, kF>(level_ptrs, coords.data_ptr<float>(), grad_table_ptrs, N, P, E, levels);
-      if (need_coords)
+      if (need_coords && !fused)
         coords_backward_impl<kD, kF>(grad_ptrs, table_ptrs, coords.data_ptr<float>(),
                                      grad_coords.data_ptr<float>(), N, P, E, levels);
     });
   }
+  results.resize(G);
   results.push_back(grad_coords);
+  results.push_back(indices);
   return results;
 }
 

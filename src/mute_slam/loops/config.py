@@ -90,6 +90,11 @@ class MappingConfig:
             worse on the synthetic apartment (300 frames, one seed: 2.25 -> 3.05 cm) and on the Replica-layout
             room (2 threads, seeds 0 / 1: 1.63 / 2.94 -> 6.35 / 2.38 cm), so every config keeps ``far``
             (docs/measurements.md, "The ray filter").
+        sparse_tables: the hash tables get row-sparse gradients and Adam updates only the rows a batch touched
+            (lazy Adam: an untouched row keeps its value, where dense Adam moves it on its momentum); it saves
+            the zero fill and the whole-table Adam pass, but a batch touches 16-45 % of a table's rows and the
+            sparse kernel costs more than they do: no faster on the demo, TUM, 7-Scenes or the late apartment
+            (docs/measurements.md, "Row-sparse table gradients"), so it is off. Compiled CPU kernel only.
     """
 
     every: int = 5
@@ -105,6 +110,7 @@ class MappingConfig:
     current_frame_share: float = 0.5
     n_stratified: int | None = None
     ray_end: Literal["far", "surface"] = "far"
+    sparse_tables: bool = False
 
 
 @dataclass

@@ -16,11 +16,13 @@ class MultiMap(nn.Module):
 
     Args:
         encoder_factory: builds an encoder for a box; every sub-map uses it for TSDF and colour.
+        sparse_grad: every sub-map's encoders may give row-sparse table gradients (:attr:`Encoder.sparse_grad`).
     """
 
-    def __init__(self, encoder_factory: EncoderFactory) -> None:
+    def __init__(self, encoder_factory: EncoderFactory, sparse_grad: bool = False) -> None:
         super().__init__()
         self.encoder_factory = encoder_factory
+        self.sparse_grad = sparse_grad
         self.submaps = nn.ModuleList()
 
     def __len__(self) -> int:
@@ -37,6 +39,7 @@ class MultiMap(nn.Module):
         """Create a sub-map for the world box ``bound`` (2, 3) on this map's device and append it (it is the
         newest); ``anchor``: the frame that created it, whose keyframe pose it follows in loop closure."""
         submap = SubMap(bound, self.encoder_factory, anchor)
+        submap.tsdf_encoder.sparse_grad = submap.color_encoder.sparse_grad = self.sparse_grad
         if len(self.submaps) and submap.tsdf_encoder.out_dim != self.feature_dim:
             raise ValueError("all sub-maps must produce features of the same length")
         device = next((b.device for b in self.buffers()), torch.device("cpu"))

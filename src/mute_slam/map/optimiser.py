@@ -6,12 +6,16 @@ from typing import Callable
 
 import torch
 
+from mute_slam.map.lazy_adam import LazyAdam, load_kernel
 from mute_slam.map.scene import Scene
 from mute_slam.runtime import make_adam
 
 
 class MapOptimiser:
     """Adam over the scene's decoders (group ``decoders``) and each sub-map's tables (group ``submapK``).
+
+    It is a :class:`LazyAdam`: tables whose encoders give row-sparse gradients (``mapping.sparse_tables``) have
+    only their touched rows updated; everything else takes Adam's step.
 
     A sub-map's group joins when the sub-map is created, so its tables are trained from the next step on.
     ``backward`` and ``step`` can be routed through a trainer's wrappers (:meth:`route_through`); by
@@ -27,7 +31,9 @@ class MapOptimiser:
         self.scene, self.lr_tables = scene, lr_tables
         groups = [{"params": scene.decoder_parameters(), "lr": lr_decoder, "name": "decoders"}]
         groups += [self._submap_group(k) for k in range(len(scene.multimap))]
-        self.optimizer = make_adam(groups)
+        self.optimizer = make_adam(groups, LazyAdam)
+        if scene.multimap.sparse_grad:
+            load_kernel()  # built now, not inside the first frame
         self._backward: Callable[[torch.Tensor], None] = torch.Tensor.backward
         self._step: Callable[[], object] = self.optimizer.step
 
