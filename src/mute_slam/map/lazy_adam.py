@@ -23,8 +23,8 @@ class LazyAdam(torch.optim.Adam):
     A dense gradient gets Adam's own step (fused on CPU when asked). A sparse one updates the moments and values
     of its rows only, with Adam's formula and bias correction by the parameter's step count; the other rows keep
     their moments and values, where dense Adam would go on moving them on their decaying first moment (the lazy
-    Adam of TensorFlow and of ``torch.optim.SparseAdam``). A row that every step touches gets exactly dense
-    Adam's update. The state has Adam's keys, so checkpoints load into either.
+    Adam of TensorFlow and of ``torch.optim.SparseAdam``). A row that every step touches gets dense Adam's update
+    (to float rounding). The state has Adam's keys, so checkpoints load into either.
     """
 
     @torch.no_grad()
