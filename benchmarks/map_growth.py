@@ -7,8 +7,9 @@ A first pass runs the config up to the last of ``--at`` and keeps the system's s
 hold it) at each; every round then restores each state in turn, runs the ``--frames`` frames that follow it and
 records each phase's seconds and iterations. With ``--variants`` (frame_time.py's) every state is timed under
 each variant in turn (the states themselves come from one pass of the config as it is). Reported: medians over
-rounds, per variant and state, and with ``--profile`` one profiled pass per state of the first variant (PyTorch's
-profiler, the ops that grew most). Run, e.g.::
+rounds, per variant and state; with ``--profile`` one profiled pass per state of the first variant (PyTorch's
+profiler, the ops that grew most), with ``--inside`` one untimed pass per state counting the encoded points that
+fall inside a sub-map (the hash-grid kernel works on those). Run, e.g.::
 
     python benchmarks/map_growth.py --config configs/synthetic_apartment.yaml --at 100 600 --frames 10 --rounds 3
     python benchmarks/map_growth.py --at 1 550 --frames 50 --rounds 2 --variants dense_tables sparse_tables
@@ -19,6 +20,7 @@ The last line is ``growth: <last state's s/frame / first state's>`` of the first
 from __future__ import annotations
 
 import argparse
+import contextlib
 import io
 import statistics
 import time
@@ -30,6 +32,7 @@ import yaml
 from frame_time import REPO, VARIANTS, PhaseTimer, build, variant_config
 from mute_slam.checkpoint import restore_system
 from mute_slam.encoding import cpp_kernel
+from mute_slam.map.multi_map import MultiMap
 from mute_slam.map.submap import SubMap
 
 
@@ -48,6 +51,26 @@ def restore(config: dict, blob: bytes):
     system = restore_system(config, checkpoint)
     system.map_optimiser.optimizer.load_state_dict(checkpoint["optimizer"])
     return system
+
+
+@contextlib.contextmanager
+def counting_routes():
+    """Counts, while open, the points MultiMap.route sees and those it finds inside a sub-map: [inside, all]
+    (the hash-grid kernel's work follows the first)."""
+    counts = [0, 0]
+    route = MultiMap.route
+
+    def counted(self, x):
+        owner = route(self, x)
+        counts[0] += int((owner >= 0).sum())
+        counts[1] += owner.numel()
+        return owner
+
+    MultiMap.route = counted
+    try:
+        yield counts
+    finally:
+        MultiMap.route = route
 
 
 def timed_frames(system, dataset, start: int, count: int, profile: bool = False) -> dict:
@@ -103,6 +126,8 @@ def main() -> None:
     parser.add_argument("--threads", type=int, default=torch.get_num_threads())
     parser.add_argument("--variants", nargs="+", default=["default"], choices=list(VARIANTS))
     parser.add_argument("--profile", action="store_true", help="one profiled pass per state: the ops that grew")
+    parser.add_argument("--inside", action="store_true",
+                        help="one untimed pass per state: the share of encoded points inside a sub-map")
     args = parser.parse_args()
     torch.set_num_threads(args.threads)
     at = sorted(args.at)
@@ -146,6 +171,13 @@ def main() -> None:
         print(f"\nops that grew most, self CPU ms per frame after frame {at[0]} -> after frame {at[-1]}:")
         for key in grown[:15]:
             print(f"  {key[:60]:60s} {1000 * first.get(key, 0):8.1f} -> {1000 * last.get(key, 0):8.1f}")
+    if args.inside:
+        print()
+        for start in at:
+            with counting_routes() as counts:
+                timed_frames(restore(configs[args.variants[0]], states[start]), dataset, start, args.frames)
+            print(f"after frame {start}: {counts[1] / args.frames / 1e3:.0f} k points encoded per frame, "
+                  f"{100 * counts[0] / max(counts[1], 1):.1f} % inside a sub-map")
     print(f"growth: {median[at[-1]] / median[at[0]]:.2f}")
 
 
