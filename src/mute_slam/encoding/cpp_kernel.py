@@ -59,7 +59,8 @@ class _HashGridFunction(torch.autograd.Function):
         coords, resolution, offset, size = ctx.saved_tensors
         tables = ctx.tables
         need_coords, need_tables = ctx.needs_input_grad[0], list(ctx.needs_input_grad[5:])
-        scratch = [_scratch_for(t) for t in tables] if ctx.sparse and any(need_tables) else []
+        scratch = ([_scratch_for(t) if need else torch.empty(0) for t, need in zip(tables, need_tables)]
+                   if ctx.sparse and any(need_tables) else [])
         *grad_tables, grad_coords, indices = load().backward(
             list(grad_outs), list(tables), coords, resolution, offset, size, need_tables, need_coords, scratch)
         if ctx.sparse:  # the kernel lists each touched row once, in order: already coalesced

@@ -18,8 +18,8 @@
 // thread count. Where both gradients are needed (mapping with poses) one pass serves both (fused_backward_impl).
 // Every pass tests each point's coordinates once (inside_mask), not once per level.
 // The table gradient can also come back row-sparse (RowSparse): only the rows the points touched, in row order,
-// with the same sums as the dense gradient; mapping's lazy Adam then updates those rows alone, so no pass goes
-// over a whole table (no zero fill, no full-table optimiser step).
+// with the same sums as the dense gradient; mapping's lazy Adam then updates those rows alone, so no float pass
+// goes over a whole table (no zero fill, no full-table optimiser step; one byte per row marks the touched ones).
 #include <torch/extension.h>
 #include <omp.h>
 #include <xmmintrin.h>
