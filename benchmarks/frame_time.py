@@ -117,12 +117,17 @@ def merge(base: dict, overrides: dict) -> dict:
 
 
 def variant_config(config: dict, variant: dict) -> dict:
-    """The config with a variant's overrides merged into ``model`` (and SubMap.shared_lookup set as it asks)."""
-    SubMap.shared_lookup = variant.get("_shared_lookup", True)
+    """The config with a variant's overrides merged into ``model``."""
     return merge(config, {"model": {k: v for k, v in variant.items() if not k.startswith("_")}})
 
 
+def apply_switches(variant: dict) -> None:
+    """The process-wide switches a variant sets outside the config (``_shared_lookup``: SubMap.shared_lookup)."""
+    SubMap.shared_lookup = variant.get("_shared_lookup", True)
+
+
 def build(config: dict, variant: dict):
+    apply_switches(variant)
     model, data = instantiate(variant_config(config, variant), with_data=True)
     return model, data.dataset
 

@@ -29,11 +29,10 @@ from pathlib import Path
 import torch
 import yaml
 
-from frame_time import REPO, VARIANTS, PhaseTimer, build, variant_config
+from frame_time import REPO, VARIANTS, PhaseTimer, apply_switches, build, variant_config
 from mute_slam.checkpoint import restore_system
 from mute_slam.encoding import cpp_kernel
 from mute_slam.map.multi_map import MultiMap
-from mute_slam.map.submap import SubMap
 
 
 def snapshot(system) -> bytes:
@@ -155,7 +154,7 @@ def main() -> None:
     for _ in range(args.rounds):
         for name in args.variants:
             for start in at:
-                SubMap.shared_lookup = VARIANTS[name].get("_shared_lookup", True)
+                apply_switches(VARIANTS[name])
                 runs[name, start].append(timed_frames(restore(configs[name], states[start]), dataset, start,
                                                       args.frames))
     for name in args.variants:
@@ -163,7 +162,7 @@ def main() -> None:
     median = {s: statistics.median(r["s_per_frame"] for r in runs[args.variants[0], s]) for s in at}
 
     if args.profile:
-        SubMap.shared_lookup = VARIANTS[args.variants[0]].get("_shared_lookup", True)
+        apply_switches(VARIANTS[args.variants[0]])
         ops = {s: timed_frames(restore(configs[args.variants[0]], states[s]), dataset, s, args.frames,
                                profile=True)["ops"] for s in at}
         first, last = ops[at[0]], ops[at[-1]]
@@ -173,6 +172,7 @@ def main() -> None:
             print(f"  {key[:60]:60s} {1000 * first.get(key, 0):8.1f} -> {1000 * last.get(key, 0):8.1f}")
     if args.inside:
         print()
+        apply_switches(VARIANTS[args.variants[0]])
         for start in at:
             with counting_routes() as counts:
                 timed_frames(restore(configs[args.variants[0]], states[start]), dataset, start, args.frames)

@@ -32,9 +32,9 @@ _scratch: dict[int, tuple[weakref.ref, torch.Tensor]] = {}
 
 
 def _scratch_for(table: torch.Tensor) -> torch.Tensor:
-    held = _scratch.get(id(table))
+    key = id(table)
+    held = _scratch.get(key)
     if held is None or held[0]() is not table:
-        key = id(table)
         gone = lambda _ref, key=key: _scratch.pop(key, None)  # noqa: E731
         held = _scratch[key] = (weakref.ref(table, gone), torch.zeros_like(table, memory_format=torch.contiguous_format))
     return held[1]
