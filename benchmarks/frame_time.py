@@ -30,6 +30,7 @@ import yaml
 import mute_slam  # noqa: F401 - CPU set-up
 from mute_slam.encoding import cpp_kernel
 from mute_slam.hooks import PhaseResult, SLAMHooks, TrackingResult
+from mute_slam.map import MultiMap
 from mute_slam.map.submap import SubMap
 from mute_slam.metrics import TooFewPairs
 from mute_slam.metrics.trajectory_report import trajectory_ate
@@ -37,12 +38,14 @@ from mute_slam.run_config import instantiate
 
 REPO = Path(__file__).resolve().parents[1]
 
-# name: overrides merged into the config's ``model`` section; ``_shared_lookup`` is SubMap.shared_lookup.
+# name: overrides merged into the config's ``model`` section; ``_shared_lookup`` is SubMap.shared_lookup,
+# ``_one_pass`` MultiMap.one_pass.
 VARIANTS: dict[str, dict] = {
     "default": {},  # the config as it is (tracking stops early at 3e-4, one lookup pass, sequential)
     "no_early_stop": {"tracking": {"stop_below": 0.0}},
     "early_stop_6e-4": {"tracking": {"stop_below": 6e-4}},
     "separate_lookups": {"_shared_lookup": False},
+    "sorted_runs": {"_one_pass": False},  # a batch over several sub-maps sorted by owner, one kernel call each
     "concurrent": {"concurrency": {"enabled": True}},
     "sparse_tables": {"mapping": {"sparse_tables": True}},  # row-sparse table gradients, lazy Adam
     "dense_tables": {"mapping": {"sparse_tables": False}},  # dense table gradients, Adam over whole tables
@@ -122,8 +125,10 @@ def variant_config(config: dict, variant: dict) -> dict:
 
 
 def apply_switches(variant: dict) -> None:
-    """The process-wide switches a variant sets outside the config (``_shared_lookup``: SubMap.shared_lookup)."""
+    """The process-wide switches a variant sets outside the config (``_shared_lookup``: SubMap.shared_lookup,
+    ``_one_pass``: MultiMap.one_pass)."""
     SubMap.shared_lookup = variant.get("_shared_lookup", True)
+    MultiMap.one_pass = variant.get("_one_pass", True)
 
 
 def build(config: dict, variant: dict):

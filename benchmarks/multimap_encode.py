@@ -1,5 +1,6 @@
 """The cost of a batch spread over several sub-maps: MultiMap.encode forward + backward, one sub-map against
-three, with the features written to their rows (now) and concatenated then gathered back (before).
+three, encoded in one kernel pass over all three (``MultiMap.one_pass``, now) and sorted by owner with each
+sub-map's run encoded on its own and written back to its rows (before).
 
 80,000 points (a mapping iteration: 2000 rays x 40 samples) in one 4.5 x 3 x 3 m sub-map, or spread over three
 such boxes shifted by 1.5 m (60 / 20 / 20 %), encoded for TSDF and colour, decoded, and differentiated for the
@@ -22,24 +23,6 @@ from mute_slam.components.decoders import ColorDecoder, TSDFDecoder
 from mute_slam.map import MultiMap
 
 
-def concatenate_and_gather(multi: MultiMap, x: torch.Tensor) -> tuple[torch.Tensor, ...]:
-    """The previous MultiMap.encode for a mixed batch: each owner's slice encoded, concatenated, gathered back."""
-    owner = multi.route(x)
-    counts = torch.bincount(owner + 1, minlength=len(multi) + 1).tolist()
-    order = torch.argsort(owner, stable=True)
-    x_sorted = x.index_select(0, order)
-    blocks: list[list[torch.Tensor]] = [[x.new_zeros(counts[0], multi.feature_dim)] for _ in range(2)]
-    start = counts[0]
-    for k, count in enumerate(counts[1:]):
-        if count:
-            for block, part in zip(blocks, multi.submaps[k].encode(x_sorted[start:start + count])):
-                block.append(part)
-            start += count
-    inverse = torch.empty_like(order)
-    inverse[order] = torch.arange(order.numel())
-    return (*(torch.cat(block).index_select(0, inverse) for block in blocks), owner)
-
-
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--reps", type=int, default=15)
@@ -60,18 +43,19 @@ def main() -> None:
     one, three = multimap([0.0]), multimap([0.0, 1.5, 3.0])
     tsdf_decoder, color_decoder = TSDFDecoder(one.feature_dim), ColorDecoder(one.feature_dim)
 
-    def step(multi: MultiMap, points: torch.Tensor, encode):
+    def step(multi: MultiMap, points: torch.Tensor, one_pass: bool = True):
         def run():
+            multi.one_pass = one_pass
             multi.zero_grad(set_to_none=True)
             p = points.clone().requires_grad_()
-            tsdf, color, _ = encode(multi, p)
+            tsdf, color, _ = multi.encode(p)
             (tsdf_decoder(tsdf).sum() + color_decoder(color).sum()).backward()
         return run
 
     variants = {
-        "1 sub-map": step(one, x, MultiMap.encode),
-        "3 sub-maps, rows written (now)": step(three, spread, MultiMap.encode),
-        "3 sub-maps, concatenated + gathered (before)": step(three, spread, concatenate_and_gather),
+        "1 sub-map": step(one, x),
+        "3 sub-maps, one kernel pass (now)": step(three, spread),
+        "3 sub-maps, sorted runs (before)": step(three, spread, one_pass=False),
     }
     times: dict[str, list[float]] = {name: [] for name in variants}
     for run in variants.values():

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import functools
 
+import pytest
 import torch
 
 from mute_slam.components import TriPlaneHashEncoder
@@ -71,12 +72,21 @@ def test_submaps_are_added_at_run_time_with_their_own_tables():
     assert "submaps.1.color_encoder.table" in names
 
 
-def test_a_batch_over_several_submaps_equals_encoding_each_owner_alone():
-    """Features and gradients (tables and points) of a mixed batch, bit for bit against each sub-map encoding
-    its own points on its own, in their original order (the compiled kernel: its sums follow the point order)."""
+@pytest.mark.parametrize("one_pass", [True, False], ids=["one_pass", "sorted_runs"])
+@pytest.mark.parametrize("needs", ["both", "points", "tables"])
+def test_a_batch_over_several_submaps_equals_encoding_each_owner_alone(one_pass, needs, monkeypatch):
+    """Features and gradients (tables and points: mapping with poses, tracking, mapping without) of a mixed batch,
+    bit for bit against each sub-map encoding its own points on its own, in their original order (the compiled
+    kernel: its sums follow the point order), one sub-map moved by loop closure and one owning no point (no table
+    gradient, so Adam leaves it alone)."""
+    monkeypatch.setattr(MultiMap, "one_pass", one_pass)
     multi = MultiMap(functools.partial(TriPlaneHashEncoder, init_scale=0.5, n_levels=4))
-    for low in (0.0, 1.0, 1.5):
+    for low in (0.0, 1.0, 1.5, 9.0):
         multi.add_submap(torch.tensor([[low, 0.0, 0.0], [low + 2.0, 2.0, 2.0]]))
+    turn = torch.eye(4)
+    turn[:3, :3] = torch.linalg.matrix_exp(torch.tensor([[0.0, -0.05, 0.0], [0.05, 0.0, 0.0], [0.0, 0.0, 0.0]]))
+    turn[:3, 3] = torch.tensor([0.02, -0.01, 0.0])
+    multi.submaps[1].move(turn)
     x = (torch.rand(3000, 3, generator=torch.Generator().manual_seed(0)) * torch.tensor([4.5, 2.0, 2.0]))
     owner = multi.route(x)
     assert set(owner.tolist()) == {-1, 0, 1, 2}
@@ -84,7 +94,8 @@ def test_a_batch_over_several_submaps_equals_encoding_each_owner_alone():
 
     def grads(encode):
         multi.zero_grad(set_to_none=True)
-        points = x.clone().requires_grad_()
+        multi.requires_grad_(needs != "points")
+        points = x.clone().requires_grad_(needs != "tables")
         tsdf, color = encode(points)
         ((tsdf * weights).sum() + (color * weights).square().sum()).backward()
         return [tsdf.detach(), color.detach(), points.grad] + [p.grad for p in multi.parameters()]
@@ -93,13 +104,20 @@ def test_a_batch_over_several_submaps_equals_encoding_each_owner_alone():
         tsdf, color = (points.new_zeros(points.shape[0], multi.feature_dim) for _ in range(2))
         for k, submap in enumerate(multi.submaps):
             index = (owner == k).nonzero().squeeze(1)
-            t, c = submap.encode(points[index], ("tsdf", "color"))
-            tsdf, color = tsdf.index_put((index,), t), color.index_put((index,), c)
+            if len(index):
+                t, c = submap.encode(points[index], ("tsdf", "color"))
+                tsdf, color = tsdf.index_put((index,), t), color.index_put((index,), c)
         return tsdf, color
 
     batch, alone = grads(lambda points: multi.encode(points)[:2]), grads(each_alone)
-    assert all(a is not None and torch.equal(a, b) for a, b in zip(batch, alone))
-    assert torch.all(batch[0][owner == -1] == 0) and batch[2][owner == -1].abs().sum() == 0
+    for a, b in zip(batch, alone):
+        assert (a is None and b is None) or torch.equal(a, b)
+    tables = batch[3:]
+    assert all(g is None for g in tables[6:]) and all((g is None) == (needs == "points") for g in tables[:6])
+    assert (batch[2] is None) == (needs == "tables")
+    assert torch.all(batch[0][owner == -1] == 0)
+    if batch[2] is not None:
+        assert batch[2][owner == -1].abs().sum() == 0
 
 
 def test_sparse_grad_reaches_every_submaps_encoders():

@@ -6,7 +6,8 @@ import torch
 from torch import nn
 
 from mute_slam.components.base import Encoder
-from mute_slam.encoding import Backend, HashGridLayout, finest_resolution, hash_grid_encode_tables, table_size
+from mute_slam.encoding import (Backend, HashGridLayout, cpp_kernel, finest_resolution, hash_grid_encode_tables,
+                                resolve_backend, table_size)
 from mute_slam.errors import DataError
 
 
@@ -84,6 +85,30 @@ class HashGridEncoder(Encoder):
         # Every backend gives zeros to a point with a grid coordinate outside [0, 1], so a point outside the
         # box gets zeros even where it projects inside some plane.
         return hash_grid_encode_tables(tables, self.grid_coordinates(u), self.layout, self.backend, self.sparse_grad)
+
+    @staticmethod
+    def encode_owned(groups: list[list[HashGridEncoder]], x: torch.Tensor, owner: torch.Tensor,
+                     counts: list[int]) -> list[torch.Tensor] | None:
+        """Features of points ``x`` (N, 3) each encoded by the group ``groups[owner[n]]`` (a sub-map's encoders,
+        sharing their lookup; owner -1: zeros), in one compiled-kernel pass over all groups, as the groups would
+        give one by one on their own points; ``x`` is in every owner's frame, ``counts`` the points each group owns
+        (a group without any gets no table gradient, as if it had not been called). None where the groups cannot
+        share a pass (not all the same kind of grid on the compiled kernel with dense gradients, or unequal group
+        sizes): then encode them one by one."""
+        first = groups[0][0]
+        encoders = [encoder for group in groups for encoder in group]
+        if (any(len(group) != len(groups[0]) for group in groups)
+                or any(type(e) is not type(first) or e.backend != first.backend or e.sparse_grad
+                       or e.table.dtype != torch.float32 or e.layout.n_levels != first.layout.n_levels
+                       or e.layout.features != first.layout.features for e in encoders)
+                or resolve_backend(first.backend, x.device) != "cpp"):
+            return None
+        bounds = torch.stack([group[0].bound for group in groups])  # (K, 2, 3)
+        box = owner.clamp_min(0)
+        u = (x - bounds[box, 0]) / (bounds[:, 1] - bounds[:, 0])[box]  # normalise()'s arithmetic, per owner
+        tables = [[e.table if count else e.table.detach() for e in group] for group, count in zip(groups, counts)]
+        return cpp_kernel.encode_cpp_owned(tables,
+                                           [group[0].layout for group in groups], first.grid_coordinates(u), owner)
 
     def count_collisions(self, x: torch.Tensor) -> int:
         """Table rows that two or more distinct grid vertices of the points ``x`` (N, 3) share.

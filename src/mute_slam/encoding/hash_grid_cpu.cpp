@@ -10,7 +10,11 @@
 //   in uint32 arithmetic.
 //   out    (N, L * F), level-major.
 // Several tables (the TSDF and colour tables of a sub-map) can share one call: their points, corners and
-// weights are the same, so each corner is computed once and read from every table.
+// weights are the same, so each corner is computed once and read from every table. Several sub-maps can share
+// one call too (Grids): each point is read with its owner's levels and tables (owner (N,) int64; -1, no sub-map:
+// zeros). The passes visit the points sub-map by sub-map (a stable counting sort, so every table's rows stay in
+// cache as in one call per sub-map, and every sum keeps that order), reading and writing them in their places, so
+// a batch spread over sub-maps needs no sorted copy, no slices and no scatter back.
 //
 // Forward and the table gradient run level-major (one level's rows stay in cache); each (level, sub-grid)
 // job of the table gradient owns a disjoint slice of the gradient, so no atomics are needed. The point
@@ -93,23 +97,76 @@ inline bool inside(const float* u, int64_t PD) {
     if (!(u[i] >= 0.f && u[i] <= 1.f)) return false;
   return true;
 }
+// The sub-maps of one call: per sub-map its levels, its G tables and its rows per sub-grid (E), and the points
+// in the order the passes visit them. All sub-maps have the same P, D, F and level count.
+struct Grids {
+  std::vector<std::vector<Level>> levels;        // [K][L]
+  std::vector<std::vector<const float*>> tables;  // [K][G]
+  std::vector<int64_t> E;                         // [K]
+  int64_t L, G;
+  // Pass point i is input point row[i]; with owners the M owned points sorted by owner (stably), else the input
+  // as it is (row empty, M = N). Sub-map k's points are the run [run[k], run[k + 1]).
+  std::vector<int64_t> row, run;
+  int64_t N, M;
+  torch::Tensor coords;  // (M, P, D) in pass order
 
-// inside() of every point, once: the passes below visit each point once per level (and sub-grid), and the
-// NaN-safe comparisons cost about as much as a corner lookup there.
-std::vector<char> inside_mask(const float* coords, int64_t N, int64_t PD) {
-  std::vector<char> in(N);
+  // The part of sub-map k's run inside [begin, end).
+  std::array<int64_t, 2> part(int64_t k, int64_t begin, int64_t end) const {
+    return {std::max(begin, run[k]), std::min(end, run[k + 1])};
+  }
+};
+
+// Rows (M, W) in pass order from an (N, W) tensor, and back into (N, W) rows of dst: the passes read and write
+// in pass order only, so an input with owners is gathered once and its results scattered once.
+torch::Tensor gather_rows(const Grids& grids, const torch::Tensor& src) {
+  const int64_t W = src.numel() / grids.N;
+  torch::Tensor dst = torch::empty({grids.M, W}, src.options());
+  const float* from = src.data_ptr<float>();
+  float* to = dst.data_ptr<float>();
 #pragma omp parallel for schedule(static)
-  for (int64_t n = 0; n < N; ++n) in[n] = inside(coords + n * PD, PD);
+  for (int64_t i = 0; i < grids.M; ++i) std::copy_n(from + grids.row[i] * W, W, to + i * W);
+  return dst;
+}
+
+void scatter_rows(const Grids& grids, const torch::Tensor& src, torch::Tensor& dst) {
+  const int64_t W = src.numel() / std::max<int64_t>(grids.M, 1);
+  const float* from = src.data_ptr<float>();
+  float* to = dst.data_ptr<float>();
+#pragma omp parallel for schedule(static)
+  for (int64_t i = 0; i < grids.M; ++i) std::copy_n(from + i * W, W, to + grids.row[i] * W);
+}
+
+// Sub-map k's level l as the passes read it: its Level, the first row of the level (sub-grid 0) in each of its
+// tables and in the gradient (rows counted over (P, E)), and the rows between sub-grids. Built once per job; a
+// pass copies a run's view to locals, so its loop over the run's points reads nothing per point but the point.
+struct LevelView {
+  Level lv;
+  const float* table[2];
+  int64_t first_row, grid_rows;
+};
+
+std::vector<LevelView> level_views(const Grids& grids, int64_t l, int64_t F) {
+  std::vector<LevelView> views(grids.E.size());
+  for (size_t k = 0; k < views.size(); ++k) {
+    const Level& lv = grids.levels[k][l];
+    views[k] = {lv, {nullptr, nullptr}, lv.offset, grids.E[k]};
+    for (int64_t g = 0; g < grids.G; ++g) views[k].table[g] = grids.tables[k][g] + lv.offset * F;
+  }
+  return views;
+}
+
+// inside() of every pass point, once: the passes below visit each point once per level (and sub-grid), and the
+// NaN-safe comparisons cost about as much as a corner lookup there.
+std::vector<char> inside_mask(const float* coords, int64_t M, int64_t PD) {
+  std::vector<char> in(M);
+#pragma omp parallel for schedule(static)
+  for (int64_t i = 0; i < M; ++i) in[i] = inside(coords + i * PD, PD);
   return in;
 }
 
-std::vector<Level> make_levels(const torch::Tensor& resolution, const torch::Tensor& offset,
-                               const torch::Tensor& size, int D) {
-  auto r = resolution.accessor<int64_t, 1>();
-  auto o = offset.accessor<int64_t, 1>();
-  auto s = size.accessor<int64_t, 1>();
-  std::vector<Level> levels(r.size(0));
-  for (int64_t l = 0; l < r.size(0); ++l) {
+std::vector<Level> make_levels(const int64_t* r, const int64_t* o, const int64_t* s, int64_t L, int D) {
+  std::vector<Level> levels(L);
+  for (int64_t l = 0; l < L; ++l) {
     int64_t dense = 1;
     for (int d = 0; d < D; ++d) dense *= r[l];
     levels[l] = {r[l], o[l], s[l], dense > s[l]};
@@ -128,6 +185,55 @@ void check_inputs(const torch::Tensor& table, const torch::Tensor& coords) {
   TORCH_CHECK(D == 2 || D == 3, "hash_grid_cpu: grids of dimension 2 or 3");
 }
 
+// The Grids of a call: tables holds K * G tables (sub-map by sub-map, each with its G tables of one layout);
+// resolution, offset and size are (K, L) (or (L,) for K = 1); owner is (N,) int64 in [-1, K) or empty (K = 1).
+Grids make_grids(std::vector<torch::Tensor>& tables, const torch::Tensor& coords, torch::Tensor owner,
+                 torch::Tensor resolution, torch::Tensor offset, torch::Tensor size) {
+  resolution = resolution.reshape({-1, resolution.size(-1)}).contiguous();
+  offset = offset.reshape({-1, offset.size(-1)}).contiguous();
+  size = size.reshape({-1, size.size(-1)}).contiguous();
+  const int64_t K = resolution.size(0), L = resolution.size(1), N = coords.size(0), D = coords.size(2);
+  TORCH_CHECK(K >= 1 && !tables.empty() && static_cast<int64_t>(tables.size()) % K == 0,
+              "hash_grid_cpu: the same number of tables for every sub-map");
+  const int64_t G = tables.size() / K;
+  TORCH_CHECK(G == 1 || G == 2, "hash_grid_cpu: one or two tables per sub-map");
+  Grids grids{{}, {}, {}, L, G, {}, {0, N}, N, N, coords.contiguous()};
+  for (int64_t k = 0; k < K; ++k) {
+    grids.levels.push_back(make_levels(resolution.data_ptr<int64_t>() + k * L, offset.data_ptr<int64_t>() + k * L,
+                                       size.data_ptr<int64_t>() + k * L, L, D));
+    grids.tables.emplace_back();
+    for (int64_t g = 0; g < G; ++g) {
+      auto& table = tables[k * G + g];
+      check_inputs(table, coords);
+      TORCH_CHECK(table.sizes() == tables[k * G].sizes() && table.size(2) == tables[0].size(2),
+                  "hash_grid_cpu: a sub-map's tables of one layout, every sub-map's of one feature count");
+      table = table.contiguous();
+      grids.tables[k].push_back(table.data_ptr<float>());
+    }
+    grids.E.push_back(tables[k * G].size(1));
+  }
+  if (!owner.numel()) {
+    TORCH_CHECK(K == 1, "hash_grid_cpu: an owner per point for several sub-maps");
+    return grids;
+  }
+  TORCH_CHECK(owner.scalar_type() == torch::kInt64 && owner.dim() == 1 && owner.size(0) == N,
+              "hash_grid_cpu: owner (N,) int64");
+  owner = owner.contiguous();
+  const int64_t* o = owner.data_ptr<int64_t>();
+  std::vector<int64_t> start(K + 1, 0);
+  for (int64_t n = 0; n < N; ++n) {
+    TORCH_CHECK(o[n] >= -1 && o[n] < K, "hash_grid_cpu: owner out of range");
+    if (o[n] >= 0) ++start[o[n] + 1];
+  }
+  for (int64_t k = 0; k < K; ++k) start[k + 1] += start[k];
+  grids.run = start;
+  grids.M = start[K];
+  grids.row.resize(grids.M);
+  for (int64_t n = 0; n < N; ++n)
+    if (o[n] >= 0) grids.row[start[o[n]]++] = n;
+  grids.coords = gather_rows(grids, grids.coords).view({grids.M, coords.size(1), D});
+  return grids;
+}
 // Calls fn(std::integral_constant<int, D>, std::integral_constant<int, F>) so the loops unroll.
 template <typename Fn>
 void dispatch(int64_t D, int64_t F, Fn&& fn) {
@@ -143,37 +249,42 @@ void dispatch(int64_t D, int64_t F, Fn&& fn) {
   else with_f(std::integral_constant<int, 3>{});
 }
 
+
+// outs: G (N, L * F) outputs, zero in the rows of unowned points (the caller's).
 template <int D, int F>
-void forward_impl(const std::vector<const float*>& tables, const float* coords, const std::vector<float*>& outs,
-                  int64_t N, int64_t P, int64_t E, const std::vector<Level>& levels) {
-  const int64_t L = levels.size(), G = tables.size();
-  const int64_t chunks = (N + kChunk - 1) / kChunk;
-  const std::vector<char> in = inside_mask(coords, N, P * D);
+void forward_impl(const Grids& grids, const std::vector<float*>& outs, int64_t P) {
+  const int64_t L = grids.L, G = grids.G, M = grids.M, K = grids.E.size();
+  const float* coords = grids.coords.data_ptr<float>();
+  const int64_t chunks = (M + kChunk - 1) / kChunk;
+  const std::vector<char> in = inside_mask(coords, M, P * D);
 #pragma omp parallel
   {
     flush_denormals();
 #pragma omp for collapse(2) schedule(dynamic)
     for (int64_t l = 0; l < L; ++l) {
       for (int64_t c = 0; c < chunks; ++c) {
-        const Level lv = levels[l];
-        const int64_t end = std::min(N, (c + 1) * kChunk);
+        const std::vector<LevelView> views = level_views(grids, l, F);
         int64_t index[1 << D];
         float weight[1 << D], frac[D];
-        for (int64_t n = c * kChunk; n < end; ++n) {
-          float acc[2][F] = {{0.f}};
-          for (int64_t p = 0; in[n] && p < P; ++p) {
-            corners<D>(coords + (n * P + p) * D, lv, index, weight, frac);
-            for (int64_t g = 0; g < G; ++g) {
-              const float* base = tables[g] + (p * E + lv.offset) * F;
-              for (int k = 0; k < (1 << D); ++k) {
-                const float* row = base + index[k] * F;
-                for (int f = 0; f < F; ++f) acc[g][f] += weight[k] * row[f];
+        for (int64_t k = 0; k < K; ++k) {
+          const auto [begin, end] = grids.part(k, c * kChunk, (c + 1) * kChunk);
+          const LevelView view = views[k];
+          for (int64_t i = begin; i < end; ++i) {
+            float acc[2][F] = {{0.f}};
+            for (int64_t p = 0; in[i] && p < P; ++p) {
+              corners<D>(coords + (i * P + p) * D, view.lv, index, weight, frac);
+              for (int64_t g = 0; g < G; ++g) {
+                const float* base = view.table[g] + p * view.grid_rows * F;
+                for (int j = 0; j < (1 << D); ++j) {
+                  const float* row = base + index[j] * F;
+                  for (int f = 0; f < F; ++f) acc[g][f] += weight[j] * row[f];
+                }
               }
             }
-          }
-          for (int64_t g = 0; g < G; ++g) {
-            float* o = outs[g] + n * L * F + l * F;
-            for (int f = 0; f < F; ++f) o[f] = acc[g][f];
+            for (int64_t g = 0; g < G; ++g) {
+              float* o = outs[g] + i * L * F + l * F;
+              for (int f = 0; f < F; ++f) o[f] = acc[g][f];
+            }
           }
         }
       }
@@ -183,74 +294,76 @@ void forward_impl(const std::vector<const float*>& tables, const float* coords, 
 
 // The point gradient: chunks of points in parallel, and inside a chunk level by level (one level's rows stay in
 // cache, as in the forward pass) into the chunk's own sums. Each thread writes only its own points and every
-// point sums its levels in order, so the result does not depend on the thread count.
+// point sums its levels in order, so the result does not depend on the thread count. grad_coords (N, P, D) is
+// zero in the rows of unowned points (the caller's).
 template <int D, int F>
-void coords_backward_impl(const std::vector<const float*>& grad_outs, const std::vector<const float*>& tables,
-                          const float* coords, float* grad_coords, int64_t N, int64_t P, int64_t E,
-                          const std::vector<Level>& levels) {
-  const int64_t L = levels.size(), G = tables.size();
-  const int64_t chunks = (N + kChunk - 1) / kChunk;
+void coords_backward_impl(const Grids& grids, const std::vector<const float*>& grad_outs, float* grad_coords,
+                          int64_t P) {
+  const int64_t L = grids.L, G = grids.G, M = grids.M, PD = P * D, K = grids.E.size();
+  const float* coords = grids.coords.data_ptr<float>();
+  const int64_t chunks = (M + kChunk - 1) / kChunk;
 #pragma omp parallel
   {
     flush_denormals();
-    std::vector<float> sums(kChunk * P * D);
+    std::vector<float> sums(kChunk * PD);
     std::vector<char> in(kChunk);
 #pragma omp for schedule(dynamic)
     for (int64_t c = 0; c < chunks; ++c) {
-      const int64_t start = c * kChunk, end = std::min(N, start + kChunk);
+      const int64_t start = c * kChunk, end = std::min(M, start + kChunk);
       std::fill(sums.begin(), sums.end(), 0.f);
-      for (int64_t n = start; n < end; ++n) in[n - start] = inside(coords + n * P * D, P * D);
+      for (int64_t i = start; i < end; ++i) in[i - start] = inside(coords + i * PD, PD);
       int64_t index[1 << D];
       float weight[1 << D], frac[D];
       for (int64_t l = 0; l < L; ++l) {
-        const Level lv = levels[l];
-        const float scale = static_cast<float>(lv.resolution - 1);
-        for (int64_t n = start; n < end; ++n) {
-          if (!in[n - start]) continue;
-          for (int64_t p = 0; p < P; ++p) {
-            corners<D>(coords + (n * P + p) * D, lv, index, weight, frac);
-            float level_grad[D] = {0.f};
-            for (int64_t g = 0; g < G; ++g) {
-              const float* go = grad_outs[g] + n * L * F + l * F;
-              const float* rows = tables[g] + (p * E + lv.offset) * F;
-              for (int k = 0; k < (1 << D); ++k) {
-                const float* row = rows + index[k] * F;
-                float dot = 0.f;
-                for (int f = 0; f < F; ++f) dot += go[f] * row[f];
-                add_weight_grad<D>(k, dot, frac, level_grad);
+        const std::vector<LevelView> views = level_views(grids, l, F);
+        for (int64_t k = 0; k < K; ++k) {
+          const auto [begin, finish] = grids.part(k, start, end);
+          const LevelView view = views[k];
+          const float scale = static_cast<float>(view.lv.resolution - 1);
+          for (int64_t i = begin; i < finish; ++i) {
+            for (int64_t p = 0; in[i - start] && p < P; ++p) {
+              corners<D>(coords + (i * P + p) * D, view.lv, index, weight, frac);
+              float level_grad[D] = {0.f};
+              for (int64_t g = 0; g < G; ++g) {
+                const float* go = grad_outs[g] + i * L * F + l * F;
+                const float* rows = view.table[g] + p * view.grid_rows * F;
+                for (int j = 0; j < (1 << D); ++j) {
+                  const float* row = rows + index[j] * F;
+                  float dot = 0.f;
+                  for (int f = 0; f < F; ++f) dot += go[f] * row[f];
+                  add_weight_grad<D>(j, dot, frac, level_grad);
+                }
               }
+              float* sum = sums.data() + ((i - start) * P + p) * D;
+              for (int d = 0; d < D; ++d) sum[d] += scale * level_grad[d];
             }
-            float* sum = sums.data() + ((n - start) * P + p) * D;
-            for (int d = 0; d < D; ++d) sum[d] += scale * level_grad[d];
           }
         }
       }
-      std::copy(sums.begin(), sums.begin() + (end - start) * P * D, grad_coords + start * P * D);
+      for (int64_t i = start; i < end; ++i)
+        std::copy_n(sums.data() + (i - start) * PD, PD, grad_coords + i * PD);
     }
   }
 }
 
-// Where the table passes add a weighted output gradient: row(g, r) is table g's gradient row r (rows counted
-// over (P, E)). A job owns its rows, so neither sink needs atomics.
-struct DenseRows {  // the whole (P, E, F) gradient of every table, zero-filled
-  const std::vector<float*>& grads;
-  int64_t F;
-  float* row(int64_t g, int64_t r) { return grads[g] + r * F; }
+// Where the table passes add a weighted output gradient: base(k, g) is sub-map k's table g's gradient, whose row r
+// (rows counted over (P, E)) the passes add to after mark(r). A job owns its rows, so neither sink needs atomics.
+struct DenseRows {  // the whole (P, E, F) gradient of every table, zero-filled; [K][G]
+  const std::vector<std::vector<float*>>& grads;
+  float* base(int64_t k, int64_t g) const { return grads[k][g]; }
+  void mark(int64_t) {}
 };
 
-// The row-sparse gradient: sums go to a persistent all-zero scratch gradient per table (the caller's, so no
-// zero fill of a whole table per call) and mark the rows they touch; gather() lists the touched rows in row order
-// with their sums and zeros them in the scratch again.
+// The row-sparse gradient of one sub-map's tables: sums go to a persistent all-zero scratch gradient per table (the
+// caller's, so no zero fill of a whole table per call) and mark the rows they touch; gather() lists the touched
+// rows in row order with their sums and zeros them in the scratch again.
 struct RowSparse {
   const std::vector<float*>& scratch;  // (P, E, F) per table, null where no gradient is needed
   int64_t F;
   std::vector<char> touched;  // (P * E)
 
-  float* row(int64_t g, int64_t r) {
-    touched[r] = 1;
-    return scratch[g] + r * F;
-  }
-
+  float* base(int64_t /*k: always 0*/, int64_t g) const { return scratch[g]; }
+  void mark(int64_t r) { touched[r] = 1; }
   // indices (2, nnz): sub-grid and row of every touched row, ascending; out[g] (nnz, F). ranges: (first row, row
   // count) of every (sub-grid, level), in row order.
   void gather(const std::vector<std::array<int64_t, 2>>& ranges, int64_t E, torch::Tensor& indices,
@@ -288,33 +401,43 @@ struct RowSparse {
   }
 };
 
+
+
 // The table gradient: one (level, sub-grid) job per task, finest levels first (they miss the cache most). A
-// job owns a disjoint slice of every table gradient, so the scatter needs no atomics. grad_levels holds each
-// table's output gradient level-major, (L, N, F), so a job reads it contiguously.
+// job owns a disjoint slice of every table gradient (its level and sub-grid in every sub-map), so the scatter
+// needs no atomics. grad_levels holds each table's output gradient level-major in pass order, (L, M, F), so a
+// job reads it contiguously. need[k * G + g]: whether sub-map k's table g needs its gradient.
 template <int D, int F, typename Sink>
-void table_backward_impl(const std::vector<const float*>& grad_levels, const float* coords, Sink& sink,
-                         const std::vector<char>& need, int64_t N, int64_t P, int64_t E,
-                         const std::vector<Level>& levels) {
-  const int64_t L = levels.size(), G = need.size();
-  const std::vector<char> in = inside_mask(coords, N, P * D);
+void table_backward_impl(const Grids& grids, const std::vector<const float*>& grad_levels, Sink& sink,
+                         const std::vector<char>& need, int64_t P) {
+  const int64_t L = grids.L, G = grids.G, M = grids.M, K = grids.E.size();
+  const float* coords = grids.coords.data_ptr<float>();
+  const std::vector<char> in = inside_mask(coords, M, P * D);
 #pragma omp parallel
   {
     flush_denormals();
 #pragma omp for schedule(dynamic)
     for (int64_t job = 0; job < L * P; ++job) {
       const int64_t l = L - 1 - job / P, p = job % P;
-      const Level lv = levels[l];
+      const std::vector<LevelView> views = level_views(grids, l, F);
       int64_t index[1 << D];
       float weight[1 << D], frac[D];
-      for (int64_t n = 0; n < N; ++n) {
-        if (!in[n]) continue;
-        corners<D>(coords + (n * P + p) * D, lv, index, weight, frac);
-        for (int64_t g = 0; g < G; ++g) {
-          if (!need[g]) continue;
-          const float* go = grad_levels[g] + (l * N + n) * F;
-          for (int k = 0; k < (1 << D); ++k) {
-            float* row = sink.row(g, p * E + lv.offset + index[k]);
-            for (int f = 0; f < F; ++f) row[f] += weight[k] * go[f];
+      for (int64_t k = 0; k < K; ++k) {
+        const LevelView view = views[k];
+        const int64_t first = p * view.grid_rows + view.first_row;
+        float* grad[2] = {nullptr, nullptr};
+        for (int64_t g = 0; g < G; ++g) grad[g] = need[k * G + g] ? sink.base(k, g) : nullptr;
+        for (int64_t i = grids.run[k]; i < grids.run[k + 1]; ++i) {
+          if (!in[i]) continue;
+          corners<D>(coords + (i * P + p) * D, view.lv, index, weight, frac);
+          for (int64_t g = 0; g < G; ++g) {
+            if (!grad[g]) continue;
+            const float* go = grad_levels[g] + (l * M + i) * F;
+            for (int j = 0; j < (1 << D); ++j) {
+              sink.mark(first + index[j]);
+              float* row = grad[g] + (first + index[j]) * F;
+              for (int f = 0; f < F; ++f) row[f] += weight[j] * go[f];
+            }
           }
         }
       }
@@ -326,185 +449,197 @@ void table_backward_impl(const std::vector<const float*>& grad_levels, const flo
 // block of levels), so a job still owns disjoint slices of every table gradient, and it reads each corner row
 // once for both gradients (the separate passes compute every corner twice). Levels are dealt to the blocks
 // round-robin, so every block gets one of the finest (slowest) levels. A job adds its levels' point gradient
-// into its own plane of `partial` (kBlocks, P, N, D); the blocks are summed in order afterwards, so the result
+// into its own plane of `partial` (kBlocks, P, M, D); the blocks are summed in order afterwards, so the result
 // does not depend on the thread count.
 constexpr int64_t kBlocks = 4;
 
 template <int D, int F, typename Sink>
-void fused_backward_impl(const std::vector<const float*>& grad_levels, const std::vector<const float*>& tables,
-                         const float* coords, Sink& sink, const std::vector<char>& need, float* partial,
-                         float* grad_coords, int64_t N, int64_t P, int64_t E, const std::vector<Level>& levels) {
-  const int64_t L = levels.size(), G = tables.size();
-  const std::vector<char> in = inside_mask(coords, N, P * D);
+void fused_backward_impl(const Grids& grids, const std::vector<const float*>& grad_levels, Sink& sink,
+                         const std::vector<char>& need, float* partial, float* grad_coords, int64_t P) {
+  const int64_t L = grids.L, G = grids.G, M = grids.M, K = grids.E.size();
+  const float* coords = grids.coords.data_ptr<float>();
+  const std::vector<char> in = inside_mask(coords, M, P * D);
 #pragma omp parallel
   {
     flush_denormals();
 #pragma omp for schedule(dynamic)
     for (int64_t job = 0; job < kBlocks * P; ++job) {
       const int64_t b = job / P, p = job % P;
-      float* sums = partial + (b * P + p) * N * D;
+      float* sums = partial + (b * P + p) * M * D;
       int64_t index[1 << D];
       float weight[1 << D], frac[D];
       for (int64_t l = L - 1 - b; l >= 0; l -= kBlocks) {
-        const Level lv = levels[l];
-        const float scale = static_cast<float>(lv.resolution - 1);
-        for (int64_t n = 0; n < N; ++n) {
-          if (!in[n]) continue;
-          corners<D>(coords + (n * P + p) * D, lv, index, weight, frac);
-          float level_grad[D] = {0.f};
-          for (int64_t g = 0; g < G; ++g) {
-            const float* go = grad_levels[g] + (l * N + n) * F;
-            const float* rows = tables[g] + (p * E + lv.offset) * F;
-            for (int k = 0; k < (1 << D); ++k) {
-              const float* row = rows + index[k] * F;
-              float dot = 0.f;
-              for (int f = 0; f < F; ++f) dot += go[f] * row[f];
-              if (need[g]) {
-                float* grad_row = sink.row(g, p * E + lv.offset + index[k]);
-                for (int f = 0; f < F; ++f) grad_row[f] += weight[k] * go[f];
+        const std::vector<LevelView> views = level_views(grids, l, F);
+        for (int64_t k = 0; k < K; ++k) {
+          const LevelView view = views[k];
+          const float scale = static_cast<float>(view.lv.resolution - 1);
+          const int64_t first = p * view.grid_rows + view.first_row;
+          float* grad[2] = {nullptr, nullptr};
+          for (int64_t g = 0; g < G; ++g) grad[g] = need[k * G + g] ? sink.base(k, g) : nullptr;
+          for (int64_t i = grids.run[k]; i < grids.run[k + 1]; ++i) {
+            if (!in[i]) continue;
+            corners<D>(coords + (i * P + p) * D, view.lv, index, weight, frac);
+            float level_grad[D] = {0.f};
+            for (int64_t g = 0; g < G; ++g) {
+              const float* go = grad_levels[g] + (l * M + i) * F;
+              const float* rows = view.table[g] + p * view.grid_rows * F;
+              for (int j = 0; j < (1 << D); ++j) {
+                const float* row = rows + index[j] * F;
+                float dot = 0.f;
+                for (int f = 0; f < F; ++f) dot += go[f] * row[f];
+                if (grad[g]) {
+                  sink.mark(first + index[j]);
+                  float* grad_row = grad[g] + (first + index[j]) * F;
+                  for (int f = 0; f < F; ++f) grad_row[f] += weight[j] * go[f];
+                }
+                add_weight_grad<D>(j, dot, frac, level_grad);
               }
-              add_weight_grad<D>(k, dot, frac, level_grad);
             }
+            float* sum = sums + i * D;
+            for (int d = 0; d < D; ++d) sum[d] += scale * level_grad[d];
           }
-          float* sum = sums + n * D;
-          for (int d = 0; d < D; ++d) sum[d] += scale * level_grad[d];
         }
       }
     }
-    // grad_coords (N, P, D): the blocks' sums, added in block order.
+    // grad_coords (N, P, D): the blocks' sums, added in block order, in the input rows.
 #pragma omp for schedule(static)
-    for (int64_t n = 0; n < N; ++n)
+    for (int64_t i = 0; i < M; ++i)
       for (int64_t p = 0; p < P; ++p)
         for (int d = 0; d < D; ++d) {
           float total = 0.f;
-          for (int64_t b = 0; b < kBlocks; ++b) total += partial[((b * P + p) * N + n) * D + d];
-          grad_coords[(n * P + p) * D + d] = total;
+          for (int64_t b = 0; b < kBlocks; ++b) total += partial[((b * P + p) * M + i) * D + d];
+          grad_coords[(i * P + p) * D + d] = total;
         }
   }
 }
 
-// The output gradient (N, L, F) copied level-major, (L, N, F), for the table pass: chunks of points in
-// parallel, each read once in order (torch's strided copy of the transpose runs on one thread).
-void level_major(const float* src, float* dst, int64_t N, int64_t L, int64_t F) {
-  const int64_t chunks = (N + kChunk - 1) / kChunk;
+// The output gradient (M, L, F) copied level-major, (L, M, F), for the table pass: chunks of points in parallel,
+// each read once in order (torch's strided copy of the transpose runs on one thread).
+void level_major(const float* src, float* dst, int64_t M, int64_t L, int64_t F) {
+  const int64_t chunks = (M + kChunk - 1) / kChunk;
 #pragma omp parallel for schedule(static)
   for (int64_t c = 0; c < chunks; ++c) {
-    const int64_t end = std::min(N, (c + 1) * kChunk);
-    for (int64_t n = c * kChunk; n < end; ++n)
+    const int64_t end = std::min(M, (c + 1) * kChunk);
+    for (int64_t i = c * kChunk; i < end; ++i)
       for (int64_t l = 0; l < L; ++l)
-        for (int64_t f = 0; f < F; ++f) dst[(l * N + n) * F + f] = src[(n * L + l) * F + f];
+        for (int64_t f = 0; f < F; ++f) dst[(l * M + i) * F + f] = src[(i * L + l) * F + f];
   }
 }
 
-// tables: G (P, E, F) tables of one layout (G = 1 or 2); returns G outputs (N, L * F).
-std::vector<torch::Tensor> forward(std::vector<torch::Tensor> tables, torch::Tensor coords, torch::Tensor resolution,
-                                   torch::Tensor offset, torch::Tensor size) {
-  TORCH_CHECK(tables.size() == 1 || tables.size() == 2, "hash_grid_cpu: one or two tables");
+// tables: K sub-maps' G tables each (see make_grids); returns G outputs (N, L * F), zeros where owner is -1.
+std::vector<torch::Tensor> forward(std::vector<torch::Tensor> tables, torch::Tensor coords, torch::Tensor owner,
+                                   torch::Tensor resolution, torch::Tensor offset, torch::Tensor size) {
   coords = coords.contiguous();
-  std::vector<const float*> table_ptrs;
+  const Grids grids = make_grids(tables, coords, owner, resolution, offset, size);
+  const int64_t N = grids.N, P = coords.size(1), D = coords.size(2), F = tables[0].size(2);
+  const bool owned = !grids.row.empty();
   std::vector<float*> out_ptrs;
-  std::vector<torch::Tensor> outs;
-  for (auto& table : tables) {
-    check_inputs(table, coords);
-    TORCH_CHECK(table.sizes() == tables[0].sizes(), "hash_grid_cpu: tables of one layout");
-    table = table.contiguous();
-    table_ptrs.push_back(table.data_ptr<float>());
-  }
-  const int64_t N = coords.size(0), P = coords.size(1), D = coords.size(2);
-  const int64_t E = tables[0].size(1), F = tables[0].size(2);
-  const auto levels = make_levels(resolution, offset, size, D);
-  for (size_t g = 0; g < tables.size(); ++g) {
-    outs.push_back(torch::empty({N, static_cast<int64_t>(levels.size()) * F}, tables[0].options()));
-    out_ptrs.push_back(outs.back().data_ptr<float>());
+  std::vector<torch::Tensor> outs, staged;  // staged: the outputs in pass order, where that is not the input's
+  for (int64_t g = 0; g < grids.G; ++g) {
+    outs.push_back(grids.M < N ? torch::zeros({N, grids.L * F}, tables[0].options())
+                               : torch::empty({N, grids.L * F}, tables[0].options()));
+    staged.push_back(owned ? torch::empty({grids.M, grids.L * F}, tables[0].options()) : outs.back());
+    out_ptrs.push_back(staged.back().data_ptr<float>());
   }
   {
     pybind11::gil_scoped_release release;  // lets another Python thread run while the kernel does
     dispatch(D, F, [&](auto d, auto f) {
-      forward_impl<decltype(d)::value, decltype(f)::value>(table_ptrs, coords.data_ptr<float>(), out_ptrs, N, P, E,
-                                                           levels);
+      forward_impl<decltype(d)::value, decltype(f)::value>(grids, out_ptrs, P);
     });
+    for (int64_t g = 0; owned && g < grids.G; ++g) scatter_rows(grids, staged[g], outs[g]);
   }
   return outs;
 }
 
-// Returns the G table gradients (undefined where not needed), the coordinate gradient (or undefined), and, given
-// scratch gradients (all zero, one per table, see RowSparse), the indices (2, nnz) of the touched (sub-grid, row)
-// pairs: each table gradient is then its (nnz, F) values there.
+// Returns the K * G table gradients (undefined where not needed), the coordinate gradient (or undefined), and,
+// given scratch gradients (one sub-map only; all zero, one per table, see RowSparse), the indices (2, nnz) of the
+// touched (sub-grid, row) pairs: each table gradient is then its (nnz, F) values there.
 std::vector<torch::Tensor> backward(std::vector<torch::Tensor> grad_outs, std::vector<torch::Tensor> tables,
-                                    torch::Tensor coords, torch::Tensor resolution, torch::Tensor offset,
-                                    torch::Tensor size, std::vector<bool> need_tables, bool need_coords,
-                                    std::vector<torch::Tensor> scratch) {
-  TORCH_CHECK(grad_outs.size() == tables.size() && need_tables.size() == tables.size(),
-              "hash_grid_cpu: one gradient and one flag per table");
+                                    torch::Tensor coords, torch::Tensor owner, torch::Tensor resolution,
+                                    torch::Tensor offset, torch::Tensor size, std::vector<bool> need_tables,
+                                    bool need_coords, std::vector<torch::Tensor> scratch) {
   coords = coords.contiguous();
-  const int64_t N = coords.size(0), P = coords.size(1), D = coords.size(2);
-  const int64_t E = tables[0].size(1), F = tables[0].size(2), G = tables.size();
-  const auto levels = make_levels(resolution, offset, size, D);
-  const int64_t L = levels.size();
-  std::vector<const float*> grad_ptrs, table_ptrs, level_ptrs;
-  std::vector<float*> grad_table_ptrs;
-  std::vector<torch::Tensor> dense, grad_levels;
+  const Grids grids = make_grids(tables, coords, owner, resolution, offset, size);
+  const int64_t K = grids.E.size(), G = grids.G, L = grids.L, N = grids.N, M = grids.M;
+  TORCH_CHECK(static_cast<int64_t>(grad_outs.size()) == G && static_cast<int64_t>(need_tables.size()) == K * G,
+              "hash_grid_cpu: one gradient per output and one flag per table");
+  const int64_t P = coords.size(1), D = coords.size(2), F = tables[0].size(2);
   const std::vector<char> need(need_tables.begin(), need_tables.end());
   const bool any_table = std::find(need.begin(), need.end(), 1) != need.end();
   const bool fused = any_table && need_coords;  // both gradients in one pass (fused_backward_impl)
   const bool sparse = any_table && !scratch.empty();
-  TORCH_CHECK(scratch.empty() || static_cast<int64_t>(scratch.size()) == G, "hash_grid_cpu: one scratch per table");
+  TORCH_CHECK(scratch.empty() || (K == 1 && static_cast<int64_t>(scratch.size()) == G),
+              "hash_grid_cpu: one scratch per table, one sub-map");
   std::vector<float*> scratch_ptrs(G, nullptr);
-  for (int64_t g = 0; g < G; ++g) {
-    check_inputs(tables[g], coords);
-    tables[g] = tables[g].contiguous();
-    grad_outs[g] = grad_outs[g].contiguous();
-    table_ptrs.push_back(tables[g].data_ptr<float>());
-    grad_ptrs.push_back(grad_outs[g].data_ptr<float>());
-    dense.push_back(need[g] && !sparse ? torch::zeros_like(tables[g]) : torch::Tensor());
-    if (sparse && need[g]) {
-      TORCH_CHECK(scratch[g].is_contiguous() && scratch[g].sizes() == tables[g].sizes() &&
-                  scratch[g].scalar_type() == torch::kFloat32, "hash_grid_cpu: scratch shaped as its table");
-      scratch_ptrs[g] = scratch[g].data_ptr<float>();
+  std::vector<std::vector<float*>> grad_table_ptrs(K, std::vector<float*>(G, nullptr));
+  std::vector<torch::Tensor> dense(K * G);
+  for (int64_t k = 0; k < K; ++k)
+    for (int64_t g = 0; g < G; ++g) {
+      if (!need[k * G + g]) continue;
+      if (sparse) {
+        TORCH_CHECK(scratch[g].is_contiguous() && scratch[g].sizes() == tables[g].sizes() &&
+                    scratch[g].scalar_type() == torch::kFloat32, "hash_grid_cpu: scratch shaped as its table");
+        scratch_ptrs[g] = scratch[g].data_ptr<float>();
+      } else {
+        dense[k * G + g] = torch::zeros_like(tables[k * G + g]);
+        grad_table_ptrs[k][g] = dense[k * G + g].data_ptr<float>();
+      }
     }
-    grad_table_ptrs.push_back(dense.back().defined() ? dense.back().data_ptr<float>() : nullptr);
+  const bool owned = !grids.row.empty();
+  std::vector<const float*> grad_ptrs, level_ptrs;
+  std::vector<torch::Tensor> grad_levels;
+  for (int64_t g = 0; g < G; ++g) {
+    grad_outs[g] = grad_outs[g].contiguous();
+    if (owned) grad_outs[g] = gather_rows(grids, grad_outs[g]);  // in pass order
+    grad_ptrs.push_back(grad_outs[g].data_ptr<float>());
     // Level-major copy of the output gradient for the table pass (one transpose instead of L * P strided reads).
-    const bool level_copy = need[g] || fused;
-    grad_levels.push_back(level_copy ? torch::empty({L, N, F}, grad_outs[g].options()) : torch::Tensor());
+    bool level_copy = fused;
+    for (int64_t k = 0; k < K; ++k) level_copy = level_copy || need[k * G + g];
+    grad_levels.push_back(level_copy ? torch::empty({L, M, F}, grad_outs[g].options()) : torch::Tensor());
     level_ptrs.push_back(level_copy ? grad_levels.back().data_ptr<float>() : nullptr);
   }
-  torch::Tensor grad_coords = need_coords ? torch::empty_like(coords) : torch::Tensor();
-  torch::Tensor partial = fused ? torch::zeros({kBlocks, P, N, D}, coords.options()) : torch::Tensor();
+  // The point gradient in pass order (grids.coords' shape), then in the input's rows.
+  torch::Tensor grad_pass = need_coords ? torch::empty_like(grids.coords) : torch::Tensor();
+  torch::Tensor partial = fused ? torch::zeros({kBlocks, P, M, D}, coords.options()) : torch::Tensor();
   torch::Tensor indices;
   std::vector<torch::Tensor> results;
   {
     pybind11::gil_scoped_release release;
     for (int64_t g = 0; g < G; ++g)
-      if (level_ptrs[g]) level_major(grad_ptrs[g], grad_levels[g].data_ptr<float>(), N, L, F);
+      if (level_ptrs[g]) level_major(grad_ptrs[g], grad_levels[g].data_ptr<float>(), M, L, F);
     // The table pass (fused with the point gradient where that is needed too) into sink.
     auto table_pass = [&](auto d, auto f, auto& sink) {
       constexpr int kD = decltype(d)::value, kF = decltype(f)::value;
       if (fused)
-        fused_backward_impl<kD, kF>(level_ptrs, table_ptrs, coords.data_ptr<float>(), sink, need,
-                                    partial.data_ptr<float>(), grad_coords.data_ptr<float>(), N, P, E, levels);
+        fused_backward_impl<kD, kF>(grids, level_ptrs, sink, need, partial.data_ptr<float>(),
+                                    grad_pass.data_ptr<float>(), P);
       else
-        table_backward_impl<kD, kF>(level_ptrs, coords.data_ptr<float>(), sink, need, N, P, E, levels);
+        table_backward_impl<kD, kF>(grids, level_ptrs, sink, need, P);
     };
     dispatch(D, F, [&](auto d, auto f) {
       constexpr int kD = decltype(d)::value, kF = decltype(f)::value;
       if (sparse) {
-        RowSparse sink{scratch_ptrs, F, std::vector<char>(P * E, 0)};
+        RowSparse sink{scratch_ptrs, F, std::vector<char>(P * grids.E[0], 0)};
         table_pass(d, f, sink);
         std::vector<std::array<int64_t, 2>> ranges;
         for (int64_t p = 0; p < P; ++p)
-          for (int64_t l = 0; l < L; ++l) ranges.push_back({p * E + levels[l].offset, levels[l].size});
-        sink.gather(ranges, E, indices, results);
+          for (const Level& lv : grids.levels[0]) ranges.push_back({p * grids.E[0] + lv.offset, lv.size});
+        sink.gather(ranges, grids.E[0], indices, results);
       } else if (any_table) {
-        DenseRows sink{grad_table_ptrs, F};
+        DenseRows sink{grad_table_ptrs};
         table_pass(d, f, sink);
         results = dense;
       }
       if (need_coords && !fused)
-        coords_backward_impl<kD, kF>(grad_ptrs, table_ptrs, coords.data_ptr<float>(),
-                                     grad_coords.data_ptr<float>(), N, P, E, levels);
+        coords_backward_impl<kD, kF>(grids, grad_ptrs, grad_pass.data_ptr<float>(), P);
     });
   }
-  results.resize(G);
+  torch::Tensor grad_coords = grad_pass;
+  if (need_coords && owned) {
+    grad_coords = M < N ? torch::zeros_like(coords) : torch::empty_like(coords);
+    scatter_rows(grids, grad_pass, grad_coords);
+  }
+  results.resize(K * G);
   results.push_back(grad_coords);
   results.push_back(indices);
   return results;
@@ -513,6 +648,6 @@ std::vector<torch::Tensor> backward(std::vector<torch::Tensor> grad_outs, std::v
 }  // namespace
 
 PYBIND11_MODULE(TORCH_EXTENSION_NAME, m) {
-  m.def("forward", &forward, "hash grid forward of one or two tables (CPU)");
-  m.def("backward", &backward, "hash grid backward of one or two tables (CPU)");
+  m.def("forward", &forward, "hash grid forward of one or two tables per sub-map, one or more sub-maps (CPU)");
+  m.def("backward", &backward, "hash grid backward of one or two tables per sub-map, one or more sub-maps (CPU)");
 }

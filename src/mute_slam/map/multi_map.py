@@ -5,6 +5,7 @@ from __future__ import annotations
 import torch
 from torch import nn
 
+from mute_slam.components.hash_encoder import HashGridEncoder
 from mute_slam.map.submap import EncoderFactory, SubMap
 
 
@@ -18,6 +19,11 @@ class MultiMap(nn.Module):
         encoder_factory: builds an encoder for a box; every sub-map uses it for TSDF and colour.
         sparse_grad: every sub-map's encoders may give row-sparse table gradients (:attr:`Encoder.sparse_grad`).
     """
+
+    # A batch over several hash-grid sub-maps in one kernel pass (HashGridEncoder.encode_owned) where the encoders
+    # allow it; False sorts the points by owner and encodes each sub-map's run on its own (the same values;
+    # ``benchmarks/multimap_encode.py`` and ``benchmarks/frame_time.py`` time both).
+    one_pass = True
 
     def __init__(self, encoder_factory: EncoderFactory, sparse_grad: bool = False) -> None:
         super().__init__()
@@ -64,7 +70,13 @@ class MultiMap(nn.Module):
         owned = counts[1:]
         if x.shape[0] and max(owned, default=0) == x.shape[0]:  # one sub-map owns every point: no reordering
             return (*self.submaps[owned.index(x.shape[0])].encode(x, parts), owner)
-        # Points sorted by owner (stably, so each sub-map sees them in their original order), each sub-map's
+        if self.one_pass:
+            groups = [submap.shared_encoders(parts) for submap in self.submaps]
+            if all(groups):
+                features = HashGridEncoder.encode_owned(groups, self.to_local(x, owner), owner, owned)
+                if features is not None:
+                    return (*features, owner)
+        # Otherwise points sorted by owner (stably, so each sub-map sees them in their original order), each sub-map's
         # run encoded as one slice and written straight to its rows of the output: one copy of the features
         # forward and one gather backward, however many sub-maps (a concatenation gathered back costs more full
         # copies: 263 against 255 ms for 80,000 points over three sub-maps, one thread; benchmarks/multimap_encode.py).
@@ -82,6 +94,13 @@ class MultiMap(nn.Module):
         if not rows:  # every point lies outside all sub-maps
             return (*(x.new_zeros(x.shape[0], self.feature_dim) for _ in parts), owner)
         return (*(_RowScatter.apply(x.shape[0], rows, *block) for block in features), owner)
+
+    def to_local(self, x: torch.Tensor, owner: torch.Tensor) -> torch.Tensor:
+        """World points (N, 3) in their owners' frames (differentiable in ``x``; unowned points as they are)."""
+        for k, submap in enumerate(self.submaps):
+            if submap.moved:
+                x = torch.where((owner == k)[:, None], submap.to_local(x), x)
+        return x
 
     def observed(self, x: torch.Tensor) -> list[int]:
         """Indices of the sub-maps that encode at least one of the points ``x`` (N, 3)."""

@@ -79,12 +79,19 @@ class SubMap(nn.Module):
         ``"color"``); hash-grid encoders that read the same corners (the default: one factory, one box) share
         one lookup pass when both are asked for."""
         x = self.to_local(x)
+        shared = self.shared_encoders(parts)
+        if shared is not None and len(shared) > 1:
+            return shared[0].encode_with(shared[1:], x)
+        return [(self.tsdf_encoder if part == "tsdf" else self.color_encoder)(x) for part in parts]
+
+    def shared_encoders(self, parts: tuple[str, ...]) -> list[HashGridEncoder] | None:
+        """The encoders of ``parts`` when they are hash grids that can share one lookup pass (see
+        :meth:`HashGridEncoder.shares_lookup_with`; always for one part), else None."""
         encoders = [self.tsdf_encoder if part == "tsdf" else self.color_encoder for part in parts]
         first, *others = encoders
-        if others and self.shared_lookup and isinstance(first, HashGridEncoder) and all(
-                first.shares_lookup_with(other) for other in others):
-            return first.encode_with(others, x)
-        return [encoder(x) for encoder in encoders]
+        if not isinstance(first, HashGridEncoder) or (others and not self.shared_lookup):
+            return None
+        return encoders if all(first.shares_lookup_with(other) for other in others) else None
 
     def contains(self, x: torch.Tensor) -> torch.Tensor:
         """(N,) mask of world points ``x`` (N, 3) inside the closed box."""
