@@ -45,7 +45,7 @@ VARIANTS: dict[str, dict] = {
     "no_early_stop": {"tracking": {"stop_below": 0.0}},
     "early_stop_6e-4": {"tracking": {"stop_below": 6e-4}},
     "separate_lookups": {"_shared_lookup": False},
-    "sorted_runs": {"_one_pass": False},  # a batch over several sub-maps sorted by owner, one kernel call each
+    "one_pass": {"_one_pass": True},  # a batch over several sub-maps in one kernel call (not one call per sub-map)
     "concurrent": {"concurrency": {"enabled": True}},
     "sparse_tables": {"mapping": {"sparse_tables": True}},  # row-sparse table gradients, lazy Adam
     "dense_tables": {"mapping": {"sparse_tables": False}},  # dense table gradients, Adam over whole tables
@@ -128,7 +128,7 @@ def apply_switches(variant: dict) -> None:
     """The process-wide switches a variant sets outside the config (``_shared_lookup``: SubMap.shared_lookup,
     ``_one_pass``: MultiMap.one_pass)."""
     SubMap.shared_lookup = variant.get("_shared_lookup", True)
-    MultiMap.one_pass = variant.get("_one_pass", True)
+    MultiMap.one_pass = variant.get("_one_pass", False)
 
 
 def build(config: dict, variant: dict):

@@ -1,7 +1,8 @@
 """The compiled hash-grid kernel of another git revision against the current one, in one process.
 
 One sub-map's TSDF and colour tri-plane tables (paper sizing, 8 x 6 x 4 m box) at ray-like points, forward
-and backward as tracking needs it (point gradient only) and as mapping does (table and point gradients).
+and backward as tracking needs it (point gradient only) and as mapping does (table and point gradients; table
+gradients only where poses are fixed).
 Kernels before the one-pass change (06cb448 and older) encode the two tables in two calls. Values are compared too.
 Run: ``python benchmarks/kernel_versions.py [--rev 06cb448] [--rays 1000]``.
 """
@@ -23,6 +24,7 @@ from mute_slam.encoding import cpp_kernel
 from encoder import BOX, ray_points, time_ms
 
 REPO = Path(__file__).resolve().parents[1]
+NO_OWNER = torch.empty(0, dtype=torch.int64)
 SOURCE = "src/mute_slam/encoding/hash_grid_cpu.cpp"
 
 
@@ -51,19 +53,28 @@ def main() -> None:
     coords = encoder.grid_coordinates(encoder.normalise(ray_points(args.rays, 40))).contiguous()
     grads = [torch.randn(coords.shape[0], layout.out_dim) for _ in tables]
 
-    def step(module, need_tables: bool):
+    def arity(function) -> int:
+        return (function.__doc__ or "").split("->")[0].count("arg")
+
+    def step(module, need_tables: bool, need_points: bool = True):
         if "one or two tables" not in (module.forward.__doc__ or ""):  # kernels before 2026-12-15: a table a call
             outs = [module.forward(t, coords, *levels) for t in tables]
-            back = [module.backward(g, t, coords, *levels, need_tables, True) for g, t in zip(grads, tables)]
-            return outs, [b[0] for b in back], sum(b[1] for b in back)
-        outs = module.forward(tables, coords, *levels)
-        *table_grads, coord_grad = module.backward(grads, tables, coords, *levels, [need_tables] * 2, True)
+            back = [module.backward(g, t, coords, *levels, need_tables, need_points) for g, t in zip(grads, tables)]
+            return outs, [b[0] for b in back], sum(b[1] for b in back) if need_points else None
+        owner = [NO_OWNER] if arity(module.forward) == 6 else []  # an owner per point since 2026-12-18
+        scratch = [[]] if arity(module.backward) >= 9 else []  # row-sparse scratch since 2026-12-17
+        outs = module.forward(tables, coords, *owner, *levels)
+        *table_grads, coord_grad = module.backward(grads, tables, coords, *owner, *levels, [need_tables] * 2,
+                                                   need_points, *scratch)[:3]
         return outs, table_grads, coord_grad
 
     print(f"threads {torch.get_num_threads()}, {coords.shape[0]} points, two tables of {tables[0].numel() / 1e6:.2f} M")
     print(f"{'case':<44} {args.rev + ' ms':>12} {'current ms':>12} {'speed-up':>9}")
-    for label, need in (("tracking (point gradient)", False), ("mapping (table + point gradients)", True)):
-        before, after = time_ms(lambda: step(old, need), args.reps), time_ms(lambda: step(new, need), args.reps)
+    cases = (("tracking (point gradient)", False, True), ("mapping (table + point gradients)", True, True),
+             ("mapping, fixed poses (table gradient)", True, False))
+    for label, need, points in cases:
+        before = time_ms(lambda: step(old, need, points), args.reps)
+        after = time_ms(lambda: step(new, need, points), args.reps)
         print(f"{label:<44} {before:>12.1f} {after:>12.1f} {before / after:>8.2f}x")
     (o_out, o_tab, o_pts), (n_out, n_tab, n_pts) = step(old, True), step(new, True)
     same = all(torch.equal(a, b) for a, b in zip(o_out, n_out)) and all(torch.equal(a, b) for a, b in zip(o_tab, n_tab))

@@ -1,6 +1,6 @@
 """The cost of a batch spread over several sub-maps: MultiMap.encode forward + backward, one sub-map against
-three, encoded in one kernel pass over all three (``MultiMap.one_pass``, now) and sorted by owner with each
-sub-map's run encoded on its own and written back to its rows (before).
+three, sorted by owner with each sub-map's run encoded on its own and written back to its rows (the default)
+and in one kernel pass over all three (``MultiMap.one_pass``).
 
 80,000 points (a mapping iteration: 2000 rays x 40 samples) in one 4.5 x 3 x 3 m sub-map, or spread over three
 such boxes shifted by 1.5 m (60 / 20 / 20 %), encoded for TSDF and colour, decoded, and differentiated for the
@@ -43,7 +43,7 @@ def main() -> None:
     one, three = multimap([0.0]), multimap([0.0, 1.5, 3.0])
     tsdf_decoder, color_decoder = TSDFDecoder(one.feature_dim), ColorDecoder(one.feature_dim)
 
-    def step(multi: MultiMap, points: torch.Tensor, one_pass: bool = True):
+    def step(multi: MultiMap, points: torch.Tensor, one_pass: bool = False):
         def run():
             multi.one_pass = one_pass
             multi.zero_grad(set_to_none=True)
@@ -54,8 +54,8 @@ def main() -> None:
 
     variants = {
         "1 sub-map": step(one, x),
-        "3 sub-maps, one kernel pass (now)": step(three, spread),
-        "3 sub-maps, sorted runs (before)": step(three, spread, one_pass=False),
+        "3 sub-maps, sorted runs (default)": step(three, spread),
+        "3 sub-maps, one kernel pass (one_pass)": step(three, spread, one_pass=True),
     }
     times: dict[str, list[float]] = {name: [] for name in variants}
     for run in variants.values():

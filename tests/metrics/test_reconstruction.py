@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 import trimesh
 
-from mute_slam.metrics.culling import View, cull_mesh
-from mute_slam.metrics.depth_l1 import VIEW_CAMERA, depth_l1, render_depth
+from mute_slam.metrics.culling import View, cull_mesh, unseen_points
+from mute_slam.metrics.depth_l1 import VIEW_CAMERA, depth_l1, render_depth, sees_any, virtual_views
 from mute_slam.metrics.reconstruction import reconstruction_metrics
 from mute_slam.structures import Camera
 
@@ -72,6 +72,34 @@ def test_depth_l1_zero_for_the_same_mesh_and_known_for_a_scaled_copy():
     # ...and the depth of a sphere of radius r seen from its centre is r times the ray's z component.
     directions = VIEW_CAMERA.pixel_directions().reshape(-1, 3).double().numpy()
     assert mean_depth == pytest.approx(2.0 * np.mean(1.0 / np.linalg.norm(directions, axis=1)), rel=0.005)
+
+
+def test_depth_l1_leaves_out_the_views_that_see_unseen_ground_truth():
+    """NICE-SLAM's rule: a hole where no camera looked costs nothing once every view that sees it is replaced."""
+    gt = sphere(2.0)
+    cap = gt.triangles_center[:, 0] > 1.6  # a cap around +x, 2.6 % of the sphere: the unobserved part
+    holed = gt.copy()
+    holed.update_faces(~cap)
+    hidden = gt.triangles_center[cap]
+    assert depth_l1(holed, gt, views=20, seed=0) > 0.01  # views into the hole see 2 m of missing depth
+    assert depth_l1(holed, gt, views=20, seed=0, avoid=hidden) < 1e-9  # the same surface elsewhere
+    assert any(sees_any(hidden, pose, VIEW_CAMERA) for pose in virtual_views(gt, 20, 0, 0.6))  # some were replaced
+    # The rule is a frustum test: the point straight ahead is seen, the one behind the camera is not.
+    assert sees_any(np.array([[0.0, 0.0, 3.0]]), np.eye(4), VIEW_CAMERA)
+    assert not sees_any(np.array([[0.0, 0.0, -3.0], [5.0, 0.0, 1.0]]), np.eye(4), VIEW_CAMERA)
+
+
+def test_unseen_points_are_the_samples_no_view_saw():
+    camera = Camera(64, 48, 40.0, 40.0, 31.5, 23.5)
+    # Two 1 m x 1 m walls: one 2 m ahead of the camera, one behind it.
+    ahead = trimesh.creation.box((1.0, 1.0, 0.001))
+    ahead.apply_translation([0.0, 0.0, 2.0])
+    behind = trimesh.creation.box((1.0, 1.0, 0.001))
+    behind.apply_translation([0.0, 0.0, -2.0])
+    walls = trimesh.util.concatenate([ahead, behind])
+    unseen = unseen_points(walls, [View(camera, np.eye(4), np.full((48, 64), 2.0))], count=20_000)
+    assert len(unseen) == pytest.approx(10_000, rel=0.1)
+    assert np.all(unseen[:, 2] < 0)
 
 
 def test_culling_splits_large_faces_so_a_partly_seen_wall_stays():

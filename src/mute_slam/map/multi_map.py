@@ -20,10 +20,11 @@ class MultiMap(nn.Module):
         sparse_grad: every sub-map's encoders may give row-sparse table gradients (:attr:`Encoder.sparse_grad`).
     """
 
-    # A batch over several hash-grid sub-maps in one kernel pass (HashGridEncoder.encode_owned) where the encoders
-    # allow it; False sorts the points by owner and encodes each sub-map's run on its own (the same values;
-    # ``benchmarks/multimap_encode.py`` and ``benchmarks/frame_time.py`` time both).
-    one_pass = True
+    # True encodes a batch over several hash-grid sub-maps in one kernel pass (HashGridEncoder.encode_owned) where
+    # the encoders allow it; False, the default, sorts the points by owner and encodes each sub-map's run on its
+    # own. The values are the same to the bit; one pass measured no faster on 2 cores (``benchmarks/multimap_encode.py``:
+    # medians 5-14 % slower over 80,000 points in three sub-maps, minima equal), so it is off.
+    one_pass = False
 
     def __init__(self, encoder_factory: EncoderFactory, sparse_grad: bool = False) -> None:
         super().__init__()

@@ -47,14 +47,31 @@ def virtual_views(ground_truth: trimesh.Trimesh, count: int, seed: int, shrink: 
     return poses
 
 
+def sees_any(points: np.ndarray, pose: np.ndarray, camera: Camera) -> bool:
+    """Whether any of ``points`` (M, 3) projects into the image of ``camera`` at ``pose`` in front of it
+    (frustum only, no occlusion: NICE-SLAM's ``check_proj``)."""
+    world_to_camera = np.linalg.inv(pose)
+    p = points @ world_to_camera[:3, :3].T + world_to_camera[:3, 3]
+    front = p[p[:, 2] > 1e-6]
+    u = front[:, 0] / front[:, 2] * camera.fx + camera.cx
+    v = front[:, 1] / front[:, 2] * camera.fy + camera.cy
+    return bool(np.any((u > 0) & (u < camera.width) & (v > 0) & (v < camera.height)))
+
+
 def view_depths(predicted: trimesh.Trimesh, ground_truth: trimesh.Trimesh, views: int = 100, seed: int = 0,
-                camera: Camera = VIEW_CAMERA, shrink: float = 0.6, min_valid: int = 100, max_depth: float = 19.0):
+                camera: Camera = VIEW_CAMERA, shrink: float = 0.6, min_valid: int = 100, max_depth: float = 19.0,
+                avoid: np.ndarray | None = None, max_tries: int = 100):
     """Yield ``(predicted, ground truth)`` depths of each virtual view's pixels with ground-truth depth in
     (0, ``max_depth``) (Co-SLAM's mask; a pixel the prediction misses has depth 0). Views with at most
-    ``min_valid`` such pixels are replaced by new random ones."""
+    ``min_valid`` such pixels, or into which any point of ``avoid`` (M, 3) projects (the unseen ground truth,
+    :func:`~mute_slam.metrics.culling.unseen_points`), are replaced by new random ones, up to ``max_tries``
+    times ``views`` candidates in all."""
     rng_seed, used = seed, 0
+    avoid = None if avoid is None or not len(avoid) else np.asarray(avoid, dtype=np.float64)
     while used < views:
         for pose in virtual_views(ground_truth, views - used, rng_seed, shrink):
+            if avoid is not None and sees_any(avoid, pose, camera):
+                continue
             gt = render_depth(ground_truth, pose, camera)
             valid = (gt > 0) & (gt < max_depth)
             if valid.sum() <= min_valid:
@@ -62,15 +79,17 @@ def view_depths(predicted: trimesh.Trimesh, ground_truth: trimesh.Trimesh, views
             yield render_depth(predicted, pose, camera)[valid], gt[valid]
             used += 1
         rng_seed += 1
-        if rng_seed - seed > 100:
-            raise ValueError("could not find virtual views that see the ground-truth mesh")
+        if rng_seed - seed >= max_tries:
+            rule = " and see none of its unseen points" if avoid is not None else ""
+            raise ValueError(f"could not find {views} virtual views that see the ground-truth mesh{rule} "
+                             f"(found {used})")
 
 
 def depth_l1(predicted: trimesh.Trimesh, ground_truth: trimesh.Trimesh, views: int = 100, seed: int = 0,
              camera: Camera = VIEW_CAMERA, shrink: float = 0.6, min_valid: int = 100,
-             max_depth: float = 19.0) -> float:
+             max_depth: float = 19.0, avoid: np.ndarray | None = None) -> float:
     """Mean |depth_pred - depth_gt| in metres over the pixels of :func:`view_depths` (a pixel the prediction
     misses counts with depth 0)."""
     errors = [np.abs(depth - gt) for depth, gt in
-              view_depths(predicted, ground_truth, views, seed, camera, shrink, min_valid, max_depth)]
+              view_depths(predicted, ground_truth, views, seed, camera, shrink, min_valid, max_depth, avoid)]
     return float(np.concatenate(errors).mean())
