@@ -10,7 +10,8 @@ import pytest
 import trimesh
 
 from mute_slam.metrics.culling import View, cull_mesh, unseen_points
-from mute_slam.metrics.depth_l1 import VIEW_CAMERA, depth_l1, render_depth, sees_any, virtual_views
+from mute_slam.metrics.depth_l1 import (VIEW_CAMERA, depth_l1, depth_l1_views, render_depth, sees_any,
+                                       virtual_views)
 from mute_slam.metrics.reconstruction import reconstruction_metrics
 from mute_slam.structures import Camera
 
@@ -84,6 +85,9 @@ def test_depth_l1_leaves_out_the_views_that_see_unseen_ground_truth():
     assert depth_l1(holed, gt, views=20, seed=0) > 0.01  # views into the hole see 2 m of missing depth
     assert depth_l1(holed, gt, views=20, seed=0, avoid=hidden) < 1e-9  # the same surface elsewhere
     assert any(sees_any(hidden, pose, VIEW_CAMERA) for pose in virtual_views(gt, 20, 0, 0.6))  # some were replaced
+    # A run that saw nothing leaves no view (not an error: eval reports NaN over 0 views).
+    value, count = depth_l1_views(holed, gt, views=5, seed=0, avoid=gt.vertices)
+    assert np.isnan(value) and count == 0
     # The rule is a frustum test: the point straight ahead is seen, the one behind the camera is not.
     assert sees_any(np.array([[0.0, 0.0, 3.0]]), np.eye(4), VIEW_CAMERA)
     assert not sees_any(np.array([[0.0, 0.0, -3.0], [5.0, 0.0, 1.0]]), np.eye(4), VIEW_CAMERA)

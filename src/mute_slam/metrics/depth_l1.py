@@ -60,15 +60,16 @@ def sees_any(points: np.ndarray, pose: np.ndarray, camera: Camera) -> bool:
 
 def view_depths(predicted: trimesh.Trimesh, ground_truth: trimesh.Trimesh, views: int = 100, seed: int = 0,
                 camera: Camera = VIEW_CAMERA, shrink: float = 0.6, min_valid: int = 100, max_depth: float = 19.0,
-                avoid: np.ndarray | None = None, max_tries: int = 100):
+                avoid: np.ndarray | None = None, max_rounds: int = 100):
     """Yield ``(predicted, ground truth)`` depths of each virtual view's pixels with ground-truth depth in
     (0, ``max_depth``) (Co-SLAM's mask; a pixel the prediction misses has depth 0). Views with at most
     ``min_valid`` such pixels, or into which any point of ``avoid`` (M, 3) projects (the unseen ground truth,
-    :func:`~mute_slam.metrics.culling.unseen_points`), are replaced by new random ones, up to ``max_tries``
-    times ``views`` candidates in all."""
+    :func:`~mute_slam.metrics.culling.unseen_points`), are replaced by new random ones, for up to ``max_rounds``
+    rounds of candidates; fewer than ``views`` come where ``avoid`` leaves too few (a run that saw little of the
+    scene), and none seeing the ground truth at all is an error."""
     rng_seed, used = seed, 0
     avoid = None if avoid is None or not len(avoid) else np.asarray(avoid, dtype=np.float64)
-    while used < views:
+    while used < views and rng_seed - seed < max_rounds:
         for pose in virtual_views(ground_truth, views - used, rng_seed, shrink):
             if avoid is not None and sees_any(avoid, pose, camera):
                 continue
@@ -79,17 +80,22 @@ def view_depths(predicted: trimesh.Trimesh, ground_truth: trimesh.Trimesh, views
             yield render_depth(predicted, pose, camera)[valid], gt[valid]
             used += 1
         rng_seed += 1
-        if rng_seed - seed >= max_tries:
-            rule = " and see none of its unseen points" if avoid is not None else ""
-            raise ValueError(f"could not find {views} virtual views that see the ground-truth mesh{rule} "
-                             f"(found {used})")
+    if not used and avoid is None:
+        raise ValueError("could not find virtual views that see the ground-truth mesh")
+
+
+def depth_l1_views(predicted: trimesh.Trimesh, ground_truth: trimesh.Trimesh, views: int = 100, seed: int = 0,
+                   camera: Camera = VIEW_CAMERA, shrink: float = 0.6, min_valid: int = 100,
+                   max_depth: float = 19.0, avoid: np.ndarray | None = None) -> tuple[float, int]:
+    """Mean |depth_pred - depth_gt| in metres over the pixels of :func:`view_depths` (a pixel the prediction
+    misses counts with depth 0), and the number of views it covers (NaN and 0 where ``avoid`` left none)."""
+    errors = [np.abs(depth - gt) for depth, gt in
+              view_depths(predicted, ground_truth, views, seed, camera, shrink, min_valid, max_depth, avoid)]
+    return (float(np.concatenate(errors).mean()) if errors else float("nan")), len(errors)
 
 
 def depth_l1(predicted: trimesh.Trimesh, ground_truth: trimesh.Trimesh, views: int = 100, seed: int = 0,
              camera: Camera = VIEW_CAMERA, shrink: float = 0.6, min_valid: int = 100,
              max_depth: float = 19.0, avoid: np.ndarray | None = None) -> float:
-    """Mean |depth_pred - depth_gt| in metres over the pixels of :func:`view_depths` (a pixel the prediction
-    misses counts with depth 0)."""
-    errors = [np.abs(depth - gt) for depth, gt in
-              view_depths(predicted, ground_truth, views, seed, camera, shrink, min_valid, max_depth, avoid)]
-    return float(np.concatenate(errors).mean())
+    """:func:`depth_l1_views` without the view count."""
+    return depth_l1_views(predicted, ground_truth, views, seed, camera, shrink, min_valid, max_depth, avoid)[0]
