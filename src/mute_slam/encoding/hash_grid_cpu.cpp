@@ -13,8 +13,8 @@
 // weights are the same, so each corner is computed once and read from every table. Several sub-maps can share
 // one call too (Grids): each point is read with its owner's levels and tables (owner (N,) int64; -1, no sub-map:
 // zeros). The passes visit the points sub-map by sub-map (a stable counting sort, so every table's rows stay in
-// cache as in one call per sub-map, and every sum keeps that order), reading and writing them in their places, so
-// a batch spread over sub-maps needs no sorted copy, no slices and no scatter back.
+// cache as in one call per sub-map, and every sum keeps that order): the call gathers its inputs into that order
+// and scatters its results back once, so a batch spread over sub-maps needs no sort, slices or scatter around it.
 //
 // Forward and the table gradient run level-major (one level's rows stay in cache); each (level, sub-grid)
 // job of the table gradient owns a disjoint slice of the gradient, so no atomics are needed. The point

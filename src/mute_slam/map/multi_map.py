@@ -71,7 +71,7 @@ class MultiMap(nn.Module):
         owned = counts[1:]
         if x.shape[0] and max(owned, default=0) == x.shape[0]:  # one sub-map owns every point: no reordering
             return (*self.submaps[owned.index(x.shape[0])].encode(x, parts), owner)
-        if self.one_pass:
+        if self.one_pass and x.shape[0]:
             groups = [submap.shared_encoders(parts) for submap in self.submaps]
             if all(groups):
                 features = HashGridEncoder.encode_owned(groups, self.to_local(x, owner), owner, owned)
