@@ -10,8 +10,8 @@ import trimesh
 
 from mute_slam.atomic import atomic_write_json
 from mute_slam.errors import DataError
-from mute_slam.metrics.culling import View, cull_mesh, unseen_points
-from mute_slam.metrics.depth_l1 import VIEW_CAMERA, depth_l1, depth_l1_views
+from mute_slam.metrics.culling import View, cull_mesh
+from mute_slam.metrics.depth_l1 import VIEW_CAMERA, depth_l1
 from mute_slam.metrics.reconstruction import reconstruction_metrics
 from mute_slam.metrics.trajectory_report import trajectory_report
 from mute_slam.trajectory_io import read_tum
@@ -67,13 +67,10 @@ def evaluate_reconstruction(mesh_path: Path, gt_mesh_path: Path, views: list[Vie
         predicted, ground_truth = cull_mesh(predicted, views, cull_tolerance), cull_mesh(ground_truth, views,
                                                                                          cull_tolerance)
     results = reconstruction_metrics(predicted, ground_truth, samples, seed).as_dict()
-    # NICE-SLAM's and ESLAM's Depth L1 leaves out every virtual view that sees ground truth no camera saw (their
-    # pc_unseen points); the same metric over every view is kept beside it.
-    unseen = unseen_points(ground_truth, views, cull_tolerance, samples, seed) if views else None
-    results["depth_l1_m"], results["depth_l1_views"] = depth_l1_views(predicted, ground_truth, depth_views, seed,
-                                                                      avoid=unseen)
-    results["depth_l1_all_views_m"] = (depth_l1(predicted, ground_truth, depth_views, seed) if views
-                                       else results["depth_l1_m"])
+    results["depth_l1_m"] = depth_l1(predicted, ground_truth, depth_views, seed)
+    if views:  # the same views, only the pixels on ground truth a camera saw (the peers' unseen-point rule's aim)
+        results["depth_l1_observed_m"] = depth_l1(predicted, ground_truth, depth_views, seed, observed_by=views,
+                                                  tolerance=cull_tolerance)
     c = VIEW_CAMERA
     results["reconstruction_protocol"] = {
         "mesh": str(mesh_path), "gt_mesh": str(gt_mesh_path),
@@ -83,10 +80,8 @@ def evaluate_reconstruction(mesh_path: Path, gt_mesh_path: Path, views: list[Vie
         "completion_ratio_thresholds_m": [0.05, 0.01],
         "depth_l1": (f"{depth_views} random views inside the ground-truth box (60 %), {c.width}x{c.height} f={c.fx}, "
                      "pixels with ground-truth depth in (0, 19) m, missing predicted depth counts as 0"
-                     + (f"; a view into which any of the {len(unseen)} of {samples} culled ground-truth samples "
-                        "that no view saw projects is replaced (NICE-SLAM/ESLAM's unseen-point rule), up to 100 "
-                        "rounds of candidates (depth_l1_views: the views found); depth_l1_all_views_m keeps every "
-                        "view" if views else "")),
+                     + ("; depth_l1_observed_m: the same views' pixels whose ground-truth surface point a culling "
+                        "view saw (the culling's rule)" if views else "")),
     }
     return results
 
@@ -122,7 +117,8 @@ def summary(results: dict) -> str:
                   f"Completion      {results['completion_m'] * 100:8.2f} cm",
                   f"Comp. ratio 5cm {results['completion_ratio_5cm'] * 100:8.2f} %",
                   f"Comp. ratio 1cm {results['completion_ratio_1cm'] * 100:8.2f} %",
-                  f"Depth L1        {results['depth_l1_m'] * 100:8.2f} cm  ({results.get('depth_l1_views', '?')} views "
-                  f"seeing only observed ground truth; all views "
-                  f"{results.get('depth_l1_all_views_m', results['depth_l1_m']) * 100:.2f} cm)"]
+                  f"Depth L1        {results['depth_l1_m'] * 100:8.2f} cm"]
+        if "depth_l1_observed_m" in results:
+            lines.append(f"  observed only {results['depth_l1_observed_m'] * 100:8.2f} cm  (pixels on ground truth a "
+                         "camera saw)")
     return "\n".join(lines or ["no ground truth: nothing to evaluate"])

@@ -9,9 +9,8 @@ import numpy as np
 import pytest
 import trimesh
 
-from mute_slam.metrics.culling import View, cull_mesh, unseen_points
-from mute_slam.metrics.depth_l1 import (VIEW_CAMERA, depth_l1, depth_l1_views, render_depth, sees_any,
-                                       virtual_views)
+from mute_slam.metrics.culling import View, cull_mesh
+from mute_slam.metrics.depth_l1 import VIEW_CAMERA, depth_l1, look_rotation, render_depth
 from mute_slam.metrics.reconstruction import reconstruction_metrics
 from mute_slam.structures import Camera
 
@@ -75,35 +74,22 @@ def test_depth_l1_zero_for_the_same_mesh_and_known_for_a_scaled_copy():
     assert mean_depth == pytest.approx(2.0 * np.mean(1.0 / np.linalg.norm(directions, axis=1)), rel=0.005)
 
 
-def test_depth_l1_leaves_out_the_views_that_see_unseen_ground_truth():
-    """NICE-SLAM's rule: a hole where no camera looked costs nothing once every view that sees it is replaced."""
+def test_depth_l1_over_observed_ground_truth_leaves_out_what_no_camera_saw():
+    """A hole where no camera looked costs its whole depth over all pixels, and nothing over the observed ones."""
     gt = sphere(2.0)
-    cap = gt.triangles_center[:, 0] > 1.6  # a cap around +x, 2.6 % of the sphere: the unobserved part
+    cap = gt.triangles_center[:, 0] > 1.6  # a cap around +x: the part no camera saw
     holed = gt.copy()
     holed.update_faces(~cap)
-    hidden = gt.triangles_center[cap]
-    assert depth_l1(holed, gt, views=20, seed=0) > 0.01  # views into the hole see 2 m of missing depth
-    assert depth_l1(holed, gt, views=20, seed=0, avoid=hidden) < 1e-9  # the same surface elsewhere
-    assert any(sees_any(hidden, pose, VIEW_CAMERA) for pose in virtual_views(gt, 20, 0, 0.6))  # some were replaced
-    # A run that saw nothing leaves no view (not an error: eval reports NaN over 0 views).
-    value, count = depth_l1_views(holed, gt, views=5, seed=0, avoid=gt.vertices)
-    assert np.isnan(value) and count == 0
-    # The rule is a frustum test: the point straight ahead is seen, the one behind the camera is not.
-    assert sees_any(np.array([[0.0, 0.0, 3.0]]), np.eye(4), VIEW_CAMERA)
-    assert not sees_any(np.array([[0.0, 0.0, -3.0], [5.0, 0.0, 1.0]]), np.eye(4), VIEW_CAMERA)
-
-
-def test_unseen_points_are_the_samples_no_view_saw():
     camera = Camera(64, 48, 40.0, 40.0, 31.5, 23.5)
-    # Two 1 m x 1 m walls: one 2 m ahead of the camera, one behind it.
-    ahead = trimesh.creation.box((1.0, 1.0, 0.001))
-    ahead.apply_translation([0.0, 0.0, 2.0])
-    behind = trimesh.creation.box((1.0, 1.0, 0.001))
-    behind.apply_translation([0.0, 0.0, -2.0])
-    walls = trimesh.util.concatenate([ahead, behind])
-    unseen = unseen_points(walls, [View(camera, np.eye(4), np.full((48, 64), 2.0))], count=20_000)
-    assert len(unseen) == pytest.approx(10_000, rel=0.1)
-    assert np.all(unseen[:, 2] < 0)
+    # Cameras at the centre looking along -x, +-y, +-z: together they see all but the +x side.
+    poses = []
+    for forward in ([-1, 0, 0], [0, 1, 0], [0, -1, 0], [0, 0, 1], [0, 0, -1]):
+        pose = np.eye(4)
+        pose[:3, :3] = look_rotation(np.array(forward, dtype=float))
+        poses.append(pose)
+    cameras = [View(camera, pose, render_depth(gt, pose, camera)) for pose in poses]
+    assert depth_l1(holed, gt, views=20, seed=0) > 0.01  # views into the hole see 2 m of missing depth
+    assert depth_l1(holed, gt, views=20, seed=0, observed_by=cameras) < 1e-9
 
 
 def test_culling_splits_large_faces_so_a_partly_seen_wall_stays():

@@ -57,12 +57,3 @@ def cull_mesh(mesh: trimesh.Trimesh, views: list[View], tolerance: float = 0.06,
     culled.update_faces(keep)
     culled.remove_unreferenced_vertices()
     return culled
-
-
-def unseen_points(mesh: trimesh.Trimesh, views: list[View], tolerance: float = 0.06, count: int = 100_000,
-                  seed: int = 0) -> np.ndarray:
-    """(M, 3) points of ``count`` seeded surface samples of ``mesh`` that no view saw (:func:`seen_vertices`):
-    the ground truth's unobserved parts, whose virtual views Depth L1 leaves out (NICE-SLAM's and ESLAM's
-    ``pc_unseen`` rule)."""
-    points, _ = trimesh.sample.sample_surface(mesh, count, seed=seed)
-    return points[~seen_vertices(points, views, tolerance)]

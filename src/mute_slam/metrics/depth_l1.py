@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 import trimesh
 
+from mute_slam.metrics.culling import View, seen_vertices
 from mute_slam.structures import Camera
 
 # The peers render 1000 views at 500x500 with f = 300; the same field of view at 200x200 by default on a CPU.
@@ -47,55 +48,36 @@ def virtual_views(ground_truth: trimesh.Trimesh, count: int, seed: int, shrink: 
     return poses
 
 
-def sees_any(points: np.ndarray, pose: np.ndarray, camera: Camera) -> bool:
-    """Whether any of ``points`` (M, 3) projects into the image of ``camera`` at ``pose`` in front of it
-    (frustum only, no occlusion: NICE-SLAM's ``check_proj``)."""
-    world_to_camera = np.linalg.inv(pose)
-    p = points @ world_to_camera[:3, :3].T + world_to_camera[:3, 3]
-    front = p[p[:, 2] > 1e-6]
-    u = front[:, 0] / front[:, 2] * camera.fx + camera.cx
-    v = front[:, 1] / front[:, 2] * camera.fy + camera.cy
-    return bool(np.any((u > 0) & (u < camera.width) & (v > 0) & (v < camera.height)))
-
-
 def view_depths(predicted: trimesh.Trimesh, ground_truth: trimesh.Trimesh, views: int = 100, seed: int = 0,
                 camera: Camera = VIEW_CAMERA, shrink: float = 0.6, min_valid: int = 100, max_depth: float = 19.0,
-                avoid: np.ndarray | None = None, max_rounds: int = 100):
+                observed_by: list[View] | None = None, tolerance: float = 0.06):
     """Yield ``(predicted, ground truth)`` depths of each virtual view's pixels with ground-truth depth in
     (0, ``max_depth``) (Co-SLAM's mask; a pixel the prediction misses has depth 0). Views with at most
-    ``min_valid`` such pixels, or into which any point of ``avoid`` (M, 3) projects (the unseen ground truth,
-    :func:`~mute_slam.metrics.culling.unseen_points`), are replaced by new random ones, for up to ``max_rounds``
-    rounds of candidates; fewer than ``views`` come where ``avoid`` leaves too few (a run that saw little of the
-    scene), and none seeing the ground truth at all is an error."""
+    ``min_valid`` such pixels are replaced by new random ones. With ``observed_by``, only the pixels whose
+    ground-truth surface point one of those views saw (:func:`~mute_slam.metrics.culling.seen_vertices`)."""
     rng_seed, used = seed, 0
-    avoid = None if avoid is None or not len(avoid) else np.asarray(avoid, dtype=np.float64)
-    while used < views and rng_seed - seed < max_rounds:
+    directions = camera.pixel_directions().reshape(-1, 3).double().numpy()
+    while used < views:
         for pose in virtual_views(ground_truth, views - used, rng_seed, shrink):
-            if avoid is not None and sees_any(avoid, pose, camera):
-                continue
-            gt = render_depth(ground_truth, pose, camera)
+            gt = render_depth(ground_truth, pose, camera).reshape(-1)
             valid = (gt > 0) & (gt < max_depth)
             if valid.sum() <= min_valid:
                 continue
-            yield render_depth(predicted, pose, camera)[valid], gt[valid]
+            if observed_by is not None:
+                surface = (directions[valid] * gt[valid, None]) @ pose[:3, :3].T + pose[:3, 3]
+                valid[valid] = seen_vertices(surface, observed_by, tolerance)
+            yield render_depth(predicted, pose, camera).reshape(-1)[valid], gt[valid]
             used += 1
         rng_seed += 1
-    if not used and avoid is None:
-        raise ValueError("could not find virtual views that see the ground-truth mesh")
-
-
-def depth_l1_views(predicted: trimesh.Trimesh, ground_truth: trimesh.Trimesh, views: int = 100, seed: int = 0,
-                   camera: Camera = VIEW_CAMERA, shrink: float = 0.6, min_valid: int = 100,
-                   max_depth: float = 19.0, avoid: np.ndarray | None = None) -> tuple[float, int]:
-    """Mean |depth_pred - depth_gt| in metres over the pixels of :func:`view_depths` (a pixel the prediction
-    misses counts with depth 0), and the number of views it covers (NaN and 0 where ``avoid`` left none)."""
-    errors = [np.abs(depth - gt) for depth, gt in
-              view_depths(predicted, ground_truth, views, seed, camera, shrink, min_valid, max_depth, avoid)]
-    return (float(np.concatenate(errors).mean()) if errors else float("nan")), len(errors)
+        if rng_seed - seed > 100:
+            raise ValueError("could not find virtual views that see the ground-truth mesh")
 
 
 def depth_l1(predicted: trimesh.Trimesh, ground_truth: trimesh.Trimesh, views: int = 100, seed: int = 0,
              camera: Camera = VIEW_CAMERA, shrink: float = 0.6, min_valid: int = 100,
-             max_depth: float = 19.0, avoid: np.ndarray | None = None) -> float:
-    """:func:`depth_l1_views` without the view count."""
-    return depth_l1_views(predicted, ground_truth, views, seed, camera, shrink, min_valid, max_depth, avoid)[0]
+             max_depth: float = 19.0, observed_by: list[View] | None = None, tolerance: float = 0.06) -> float:
+    """Mean |depth_pred - depth_gt| in metres over the pixels of :func:`view_depths` (a pixel the prediction
+    misses counts with depth 0)."""
+    errors = [np.abs(depth - gt) for depth, gt in view_depths(predicted, ground_truth, views, seed, camera, shrink,
+                                                              min_valid, max_depth, observed_by, tolerance)]
+    return float(np.concatenate(errors).mean())
