@@ -11,7 +11,7 @@ import trimesh
 from mute_slam.atomic import atomic_write_json
 from mute_slam.errors import DataError
 from mute_slam.metrics.culling import View, cull_mesh
-from mute_slam.metrics.depth_l1 import VIEW_CAMERA, depth_l1
+from mute_slam.metrics.depth_l1 import VIEW_CAMERA, depth_l1_split
 from mute_slam.metrics.reconstruction import reconstruction_metrics
 from mute_slam.metrics.trajectory_report import trajectory_report
 from mute_slam.trajectory_io import read_tum
@@ -67,10 +67,11 @@ def evaluate_reconstruction(mesh_path: Path, gt_mesh_path: Path, views: list[Vie
         predicted, ground_truth = cull_mesh(predicted, views, cull_tolerance), cull_mesh(ground_truth, views,
                                                                                          cull_tolerance)
     results = reconstruction_metrics(predicted, ground_truth, samples, seed).as_dict()
-    results["depth_l1_m"] = depth_l1(predicted, ground_truth, depth_views, seed)
-    if views:  # the same views, only the pixels on ground truth a camera saw (the peers' unseen-point rule's aim)
-        results["depth_l1_observed_m"] = depth_l1(predicted, ground_truth, depth_views, seed, observed_by=views,
-                                                  tolerance=cull_tolerance)
+    # Over observed ground truth: the same views' pixels on surface a camera saw (the peers' unseen-point rule's aim).
+    results["depth_l1_m"], observed = depth_l1_split(predicted, ground_truth, depth_views, seed, observed_by=views,
+                                                     tolerance=cull_tolerance)
+    if views:
+        results["depth_l1_observed_m"] = observed
     c = VIEW_CAMERA
     results["reconstruction_protocol"] = {
         "mesh": str(mesh_path), "gt_mesh": str(gt_mesh_path),

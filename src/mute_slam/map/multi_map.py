@@ -22,8 +22,8 @@ class MultiMap(nn.Module):
 
     # True encodes a batch over several hash-grid sub-maps in one kernel pass (HashGridEncoder.encode_owned) where
     # the encoders allow it; False, the default, sorts the points by owner and encodes each sub-map's run on its
-    # own. The values are the same to the bit; one pass measured no faster on 2 cores (``benchmarks/multimap_encode.py``:
-    # medians 5-14 % slower over 80,000 points in three sub-maps, minima equal), so it is off.
+    # own. The values are the same to the bit; one pass measured no faster on 2 cores
+    # (``benchmarks/multimap_encode.py``: medians 5-14 % slower over 80,000 points in three sub-maps), so it is off.
     one_pass = False
 
     def __init__(self, encoder_factory: EncoderFactory, sparse_grad: bool = False) -> None:
@@ -77,8 +77,8 @@ class MultiMap(nn.Module):
                 features = HashGridEncoder.encode_owned(groups, self.to_local(x, owner), owner, owned)
                 if features is not None:
                     return (*features, owner)
-        # Otherwise points sorted by owner (stably, so each sub-map sees them in their original order), each sub-map's
-        # run encoded as one slice and written straight to its rows of the output: one copy of the features
+        # Otherwise points sorted by owner (stably, so each sub-map sees them in their original order), each
+        # sub-map's run encoded as one slice and written straight to its rows of the output: one copy of the features
         # forward and one gather backward, however many sub-maps (a concatenation gathered back costs more full
         # copies: 263 against 255 ms for 80,000 points over three sub-maps, one thread; benchmarks/multimap_encode.py).
         order = torch.argsort(owner, stable=True)

@@ -51,10 +51,10 @@ def virtual_views(ground_truth: trimesh.Trimesh, count: int, seed: int, shrink: 
 def view_depths(predicted: trimesh.Trimesh, ground_truth: trimesh.Trimesh, views: int = 100, seed: int = 0,
                 camera: Camera = VIEW_CAMERA, shrink: float = 0.6, min_valid: int = 100, max_depth: float = 19.0,
                 observed_by: list[View] | None = None, tolerance: float = 0.06):
-    """Yield ``(predicted, ground truth)`` depths of each virtual view's pixels with ground-truth depth in
-    (0, ``max_depth``) (Co-SLAM's mask; a pixel the prediction misses has depth 0). Views with at most
-    ``min_valid`` such pixels are replaced by new random ones. With ``observed_by``, only the pixels whose
-    ground-truth surface point one of those views saw (:func:`~mute_slam.metrics.culling.seen_vertices`)."""
+    """Yield ``(predicted, ground truth, observed)`` depths of each virtual view's pixels with ground-truth depth
+    in (0, ``max_depth``) (Co-SLAM's mask; a pixel the prediction misses has depth 0), and which of those pixels'
+    ground-truth surface points one of ``observed_by`` saw (:func:`~mute_slam.metrics.culling.seen_vertices`;
+    all of them without). Views with at most ``min_valid`` such pixels are replaced by new random ones."""
     rng_seed, used = seed, 0
     directions = camera.pixel_directions().reshape(-1, 3).double().numpy()
     while used < views:
@@ -63,21 +63,35 @@ def view_depths(predicted: trimesh.Trimesh, ground_truth: trimesh.Trimesh, views
             valid = (gt > 0) & (gt < max_depth)
             if valid.sum() <= min_valid:
                 continue
+            observed = np.ones(int(valid.sum()), dtype=bool)
             if observed_by is not None:
                 surface = (directions[valid] * gt[valid, None]) @ pose[:3, :3].T + pose[:3, 3]
-                valid[valid] = seen_vertices(surface, observed_by, tolerance)
-            yield render_depth(predicted, pose, camera).reshape(-1)[valid], gt[valid]
+                observed = seen_vertices(surface, observed_by, tolerance)
+            yield render_depth(predicted, pose, camera).reshape(-1)[valid], gt[valid], observed
             used += 1
         rng_seed += 1
         if rng_seed - seed > 100:
             raise ValueError("could not find virtual views that see the ground-truth mesh")
 
 
+def depth_l1_split(predicted: trimesh.Trimesh, ground_truth: trimesh.Trimesh, views: int = 100, seed: int = 0,
+                   camera: Camera = VIEW_CAMERA, shrink: float = 0.6, min_valid: int = 100, max_depth: float = 19.0,
+                   observed_by: list[View] | None = None, tolerance: float = 0.06) -> tuple[float, float]:
+    """Mean |depth_pred - depth_gt| in metres over the pixels of :func:`view_depths` (a pixel the prediction
+    misses counts with depth 0), and over the observed ones among them, from one rendering of the views."""
+    errors, observed = [], []
+    for depth, gt, seen in view_depths(predicted, ground_truth, views, seed, camera, shrink, min_valid, max_depth,
+                                       observed_by, tolerance):
+        errors.append(np.abs(depth - gt))
+        observed.append(seen)
+    errors, observed = np.concatenate(errors), np.concatenate(observed)
+    return float(errors.mean()), float(errors[observed].mean()) if observed.any() else float("nan")
+
+
 def depth_l1(predicted: trimesh.Trimesh, ground_truth: trimesh.Trimesh, views: int = 100, seed: int = 0,
              camera: Camera = VIEW_CAMERA, shrink: float = 0.6, min_valid: int = 100,
              max_depth: float = 19.0, observed_by: list[View] | None = None, tolerance: float = 0.06) -> float:
-    """Mean |depth_pred - depth_gt| in metres over the pixels of :func:`view_depths` (a pixel the prediction
-    misses counts with depth 0)."""
-    errors = [np.abs(depth - gt) for depth, gt in view_depths(predicted, ground_truth, views, seed, camera, shrink,
-                                                              min_valid, max_depth, observed_by, tolerance)]
-    return float(np.concatenate(errors).mean())
+    """:func:`depth_l1_split` over all pixels, or with ``observed_by`` over the observed ones."""
+    split = depth_l1_split(predicted, ground_truth, views, seed, camera, shrink, min_valid, max_depth, observed_by,
+                           tolerance)
+    return split[0] if observed_by is None else split[1]
