@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import json
 import os
+import secrets
 import signal
 import socket
 import subprocess
@@ -112,7 +113,10 @@ def _start_ray_head(ray: Path, env: dict) -> int:
 
 
 def test_ray_cluster_gives_the_same_table(local_sweep, tmp_path):
-    env = dict(os.environ, RAY_USAGE_STATS_ENABLED="0", RAY_ENABLE_WINDOWS_OR_OSX_CLUSTER="0")
+    # Ray's clusters take a token by default (ray-project/ray#64755): without one `ray start --head` refuses on a
+    # machine that never made one. The head and the client get this test's own.
+    env = dict(os.environ, RAY_USAGE_STATS_ENABLED="0", RAY_ENABLE_WINDOWS_OR_OSX_CLUSTER="0",
+               RAY_AUTH_TOKEN=secrets.token_hex(32))
     ray = Path(sys.executable).with_name("ray")
     port = _start_ray_head(ray, env)
     try:
