@@ -403,6 +403,15 @@ struct RowSparse {
 
 
 
+// Where a (level, sub-grid p) job adds sub-map k's table gradients: each table's gradient in grad (null where that
+// table needs none), and the returned first row of the level in sub-grid p (rows counted over (P, E)).
+template <typename Sink>
+inline int64_t gradient_rows(const LevelView& view, int64_t k, int64_t p, int64_t G, const std::vector<char>& need,
+                             Sink& sink, float* (&grad)[2]) {
+  for (int64_t g = 0; g < 2; ++g) grad[g] = g < G && need[k * G + g] ? sink.base(k, g) : nullptr;
+  return p * view.grid_rows + view.first_row;
+}
+
 // The table gradient: one (level, sub-grid) job per task, finest levels first (they miss the cache most). A
 // job owns a disjoint slice of every table gradient (its level and sub-grid in every sub-map), so the scatter
 // needs no atomics. grad_levels holds each table's output gradient level-major in pass order, (L, M, F), so a
@@ -424,9 +433,8 @@ void table_backward_impl(const Grids& grids, const std::vector<const float*>& gr
       float weight[1 << D], frac[D];
       for (int64_t k = 0; k < K; ++k) {
         const LevelView view = views[k];
-        const int64_t first = p * view.grid_rows + view.first_row;
-        float* grad[2] = {nullptr, nullptr};
-        for (int64_t g = 0; g < G; ++g) grad[g] = need[k * G + g] ? sink.base(k, g) : nullptr;
+        float* grad[2];
+        const int64_t first = gradient_rows(view, k, p, G, need, sink, grad);
         for (int64_t i = grids.run[k]; i < grids.run[k + 1]; ++i) {
           if (!in[i]) continue;
           corners<D>(coords + (i * P + p) * D, view.lv, index, weight, frac);
@@ -473,9 +481,8 @@ void fused_backward_impl(const Grids& grids, const std::vector<const float*>& gr
         for (int64_t k = 0; k < K; ++k) {
           const LevelView view = views[k];
           const float scale = static_cast<float>(view.lv.resolution - 1);
-          const int64_t first = p * view.grid_rows + view.first_row;
-          float* grad[2] = {nullptr, nullptr};
-          for (int64_t g = 0; g < G; ++g) grad[g] = need[k * G + g] ? sink.base(k, g) : nullptr;
+          float* grad[2];
+          const int64_t first = gradient_rows(view, k, p, G, need, sink, grad);
           for (int64_t i = grids.run[k]; i < grids.run[k + 1]; ++i) {
             if (!in[i]) continue;
             corners<D>(coords + (i * P + p) * D, view.lv, index, weight, frac);
