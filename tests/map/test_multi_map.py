@@ -118,6 +118,13 @@ def test_a_batch_over_several_submaps_equals_encoding_each_owner_alone(one_pass,
     assert torch.all(batch[0][owner == -1] == 0)
     if batch[2] is not None:
         assert batch[2][owner == -1].abs().sum() == 0
+    # One pass over a batch wholly outside every sub-map: zero features and a zero point gradient of its shape (the
+    # sorted path returns constant zeros there).
+    if one_pass and needs != "tables":
+        outside = torch.full((7, 3), 20.0, requires_grad=True)
+        tsdf, color, _ = multi.encode(outside)
+        (tsdf.sum() + color.sum()).backward()
+        assert torch.all(tsdf == 0) and torch.equal(outside.grad, torch.zeros(7, 3))
 
 
 def test_sparse_grad_reaches_every_submaps_encoders():

@@ -104,8 +104,9 @@ struct Grids {
   std::vector<std::vector<const float*>> tables;  // [K][G]
   std::vector<int64_t> E;                         // [K]
   int64_t L, G;
-  // Pass point i is input point row[i]; with owners the M owned points sorted by owner (stably), else the input
-  // as it is (row empty, M = N). Sub-map k's points are the run [run[k], run[k + 1]).
+  // Pass point i is input point row[i]; with owners (owned) the M owned points sorted by owner (stably), else the
+  // input as it is (row empty, M = N). Sub-map k's points are the run [run[k], run[k + 1]).
+  bool owned;
   std::vector<int64_t> row, run;
   int64_t N, M;
   torch::Tensor coords;  // (M, P, D) in pass order
@@ -197,7 +198,7 @@ Grids make_grids(std::vector<torch::Tensor>& tables, const torch::Tensor& coords
               "hash_grid_cpu: the same number of tables for every sub-map");
   const int64_t G = tables.size() / K;
   TORCH_CHECK(G == 1 || G == 2, "hash_grid_cpu: one or two tables per sub-map");
-  Grids grids{{}, {}, {}, L, G, {}, {0, N}, N, N, coords.contiguous()};
+  Grids grids{{}, {}, {}, L, G, owner.numel() > 0, {}, {0, N}, N, N, coords.contiguous()};
   for (int64_t k = 0; k < K; ++k) {
     grids.levels.push_back(make_levels(resolution.data_ptr<int64_t>() + k * L, offset.data_ptr<int64_t>() + k * L,
                                        size.data_ptr<int64_t>() + k * L, L, D));
@@ -212,7 +213,7 @@ Grids make_grids(std::vector<torch::Tensor>& tables, const torch::Tensor& coords
     }
     grids.E.push_back(tables[k * G].size(1));
   }
-  if (!owner.numel()) {
+  if (!grids.owned) {
     TORCH_CHECK(K == 1, "hash_grid_cpu: an owner per point for several sub-maps");
     return grids;
   }
@@ -234,6 +235,7 @@ Grids make_grids(std::vector<torch::Tensor>& tables, const torch::Tensor& coords
   grids.coords = gather_rows(grids, grids.coords).view({grids.M, coords.size(1), D});
   return grids;
 }
+
 // Calls fn(std::integral_constant<int, D>, std::integral_constant<int, F>) so the loops unroll.
 template <typename Fn>
 void dispatch(int64_t D, int64_t F, Fn&& fn) {
@@ -248,7 +250,6 @@ void dispatch(int64_t D, int64_t F, Fn&& fn) {
   if (D == 2) with_f(std::integral_constant<int, 2>{});
   else with_f(std::integral_constant<int, 3>{});
 }
-
 
 // outs: G (N, L * F) outputs, zero in the rows of unowned points (the caller's).
 template <int D, int F>
@@ -401,8 +402,6 @@ struct RowSparse {
   }
 };
 
-
-
 // Where a (level, sub-grid p) job adds sub-map k's table gradients: each table's gradient in grad (null where that
 // table needs none), and the returned first row of the level in sub-grid p (rows counted over (P, E)).
 template <typename Sink>
@@ -539,7 +538,7 @@ std::vector<torch::Tensor> forward(std::vector<torch::Tensor> tables, torch::Ten
   coords = coords.contiguous();
   const Grids grids = make_grids(tables, coords, owner, resolution, offset, size);
   const int64_t N = grids.N, P = coords.size(1), D = coords.size(2), F = tables[0].size(2);
-  const bool owned = !grids.row.empty();
+  const bool owned = grids.owned;
   std::vector<float*> out_ptrs;
   std::vector<torch::Tensor> outs, staged;  // staged: the outputs in pass order, where that is not the input's
   for (int64_t g = 0; g < grids.G; ++g) {
@@ -592,7 +591,7 @@ std::vector<torch::Tensor> backward(std::vector<torch::Tensor> grad_outs, std::v
         grad_table_ptrs[k][g] = dense[k * G + g].data_ptr<float>();
       }
     }
-  const bool owned = !grids.row.empty();
+  const bool owned = grids.owned;
   std::vector<const float*> grad_ptrs, level_ptrs;
   std::vector<torch::Tensor> grad_levels;
   for (int64_t g = 0; g < G; ++g) {
