@@ -3,12 +3,11 @@
 from __future__ import annotations
 
 import json
-import subprocess
-import sys
 
 import pytest
 
 from conftest import REPO
+from mute_slam.cli import main
 from mute_slam.data import SyntheticDataset
 from mute_slam.synthetic.sequence import SequenceSpec, write_sequence
 from tests.data.layouts import (write_apartment, write_folder, write_rosbag, write_scannet, write_seven_scenes,
@@ -49,17 +48,18 @@ LAYOUTS = {
 }
 
 
-def _fit(args, tmp_path):
-    run = subprocess.run([sys.executable, "-m", "mute_slam.cli", "fit", *args, *TINY,
-                          "--trainer.logger.init_args.save_dir", str(tmp_path / "runs")],
-                         capture_output=True, text=True, cwd=tmp_path)
-    assert run.returncode == 0, run.stderr[-3000:]
-    folder = tmp_path / run.stdout.strip().splitlines()[-1].removeprefix("run folder: ")
+def _fit(args, tmp_path, capsys, monkeypatch):
+    """The fit in this process (as the console script runs it, without the 6 s of imports per config)."""
+    monkeypatch.chdir(tmp_path)
+    code = main(["fit", *args, *TINY, "--trainer.logger.init_args.save_dir", str(tmp_path / "runs")])
+    out, err = capsys.readouterr()
+    assert code == 0, err[-3000:]
+    folder = tmp_path / out.strip().splitlines()[-1].removeprefix("run folder: ")
     return json.loads((folder / "metrics.json").read_text())
 
 
 @pytest.mark.parametrize("name", CONFIGS)
-def test_config_runs(name, tmp_path):
+def test_config_runs(name, tmp_path, capsys, monkeypatch):
     if name.startswith("ablations/"):
         args = ["--config", str(REPO / "configs" / "synthetic.yaml"), "--config", str(REPO / "configs" / name),
                 *SYNTHETIC_TINY, "--data.root", str(tmp_path / "cache")]
@@ -72,5 +72,5 @@ def test_config_runs(name, tmp_path):
         args = ["--config", str(REPO / "configs" / name), *LAYOUTS[name](tmp_path)]
     else:
         pytest.fail(f"no smoke run defined for configs/{name}")
-    metrics = _fit(args, tmp_path)
+    metrics = _fit(args, tmp_path, capsys, monkeypatch)
     assert metrics["frames"] == 3 and "ate_rmse_m" in metrics

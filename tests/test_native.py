@@ -24,3 +24,13 @@ def test_a_lock_left_by_a_killed_load_does_not_block_the_next(tmp_path, monkeypa
     monkeypatch.setattr(cpp_extension, "load", load)
     assert native.load_extension(source) == "module"
     assert seen == [False]
+
+
+def test_build_all_visits_every_extension_and_says_why_one_is_not_built(monkeypatch, capsys):
+    monkeypatch.setenv("MUTE_SLAM_NO_CPP", "1")
+    names = {p.name for p in native.sources()}
+    assert names == {"hash_grid_cpu.cpp", "lazy_adam_cpu.cpp", "raycast_cpu.cpp"}
+    assert set(native.build_all().values()) == {"disabled by MUTE_SLAM_NO_CPP"}
+    assert native.main() == 0
+    lines = capsys.readouterr().out.splitlines()
+    assert len(lines) == 3 and all("not built (disabled by MUTE_SLAM_NO_CPP)" in line for line in lines)

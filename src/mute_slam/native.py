@@ -1,13 +1,15 @@
 """Lazy build-and-load of mute-slam's C++ extensions (``torch.utils.cpp_extension``), with a cache.
 
-Nothing compiles at import. The first use of an extension builds it (tens of seconds) into a folder keyed
-by its source and the torch version, under ``$MUTE_SLAM_CACHE`` or ``~/.cache/mute_slam``; later processes
-load it in a fraction of a second. Where it cannot be built (no compiler, ``MUTE_SLAM_NO_CPP=1``), callers
-get None and the reason, and fall back to pure PyTorch.
+Nothing compiles at import. The first use of an extension builds it (about 40 s each on 2 cores) into a
+folder keyed by its source and the torch version, under ``$MUTE_SLAM_CACHE`` or ``~/.cache/mute_slam``; later
+processes load it in a fraction of a second. ``python -m mute_slam.native`` (which ``make install`` runs)
+builds every extension at once, in parallel, so that no run or test pays for it. Where one cannot be built (no
+compiler, ``MUTE_SLAM_NO_CPP=1``), callers get None and the reason, and fall back to pure PyTorch.
 """
 
 from __future__ import annotations
 
+import concurrent.futures
 import fcntl
 import hashlib
 import os
@@ -77,3 +79,36 @@ def load_extension(source: Path) -> ModuleType | None:
 def failure(source: Path) -> str | None:
     """Why ``source`` is unavailable (None when it loaded or was never tried)."""
     return _failures.get(source)
+
+
+def sources() -> list[Path]:
+    """Every C++ extension source of the package."""
+    return sorted(Path(__file__).parent.rglob("*.cpp"))
+
+
+def _build(source: Path) -> str | None:
+    load_extension(source)
+    return failure(source)
+
+
+def build_all(paths: list[Path] | None = None) -> dict[Path, str | None]:
+    """Build ``paths`` (default: :func:`sources`), one process each, at most one per core; the reason per
+    source that could not be built (None: built or loaded)."""
+    paths = sources() if paths is None else paths
+    workers = max(1, min(len(paths), os.cpu_count() or 1))
+    with concurrent.futures.ProcessPoolExecutor(workers) as pool:
+        return dict(zip(paths, pool.map(_build, paths)))
+
+
+def main() -> int:
+    """Build every extension ahead of the first run; one line per source. Exit 0 even where one fails:
+    mute-slam falls back to PyTorch."""
+    for source, reason in build_all().items():
+        name = source.relative_to(Path(__file__).parent)
+        print(f"mute-slam: {name}: " + (f"not built ({reason}); the PyTorch fallback runs instead" if reason
+                                         else f"built in {cache_dir(source)}"))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -121,3 +121,21 @@ def test_both_copies_of_a_doubled_wall_stay_and_the_ghost_between_them_goes(syst
     assert not (np.abs(z - 2.031) < 5e-3).any()
     kept = extract_mesh(system, voxel=0.02, observed_radius=0.1, ghosts="keep").merged.vertices[:, 2]
     assert (np.abs(kept - 2.031) < 5e-3).sum() > 1000  # marching cubes did find the ghost
+
+
+@pytest.mark.parametrize("radius", [0.01, 0.05])  # reach 2 (the floor) and 3 voxels
+def test_observed_volume_is_the_cube_dilation_of_the_points(radius):
+    """Against a second implementation: a (2 reach + 1)^3 max-pool over the whole volume."""
+    from mute_slam.mesh.observed import observed_volume
+
+    shape, voxel, origin = (23, 17, 9), 0.02, torch.tensor([-0.1, 0.2, 0.0])
+    generator = torch.Generator().manual_seed(0)
+    points = origin + (torch.rand(60, 3, generator=generator) * 1.3 - 0.15) * torch.tensor(shape) * voxel
+    grid = torch.zeros(shape)
+    index = torch.round((points - origin) / voxel).long()
+    inside = ((index >= 0) & (index < torch.tensor(shape))).all(1)
+    assert 0 < int(inside.sum()) < len(points)  # some points fall outside the grid and mark nothing
+    grid[tuple(index[inside].T)] = 1.0
+    reach = max(2, int(-(-radius // voxel)))
+    expected = torch.nn.functional.max_pool3d(grid[None, None], 2 * reach + 1, stride=1, padding=reach)[0, 0] > 0
+    assert torch.equal(observed_volume(points, origin, voxel, shape, radius), expected)

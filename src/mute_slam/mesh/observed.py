@@ -4,7 +4,6 @@ in space no camera has seen."""
 from __future__ import annotations
 
 import torch
-import torch.nn.functional as F
 
 from mute_slam.geometry import backproject
 
@@ -48,13 +47,23 @@ def observed_volume(points: torch.Tensor, origin: torch.Tensor, voxel: float, sh
     """(X, Y, Z) bool grid: True within ``radius`` (Chebyshev, in voxels rounded up, at least 2) of any of
     ``points`` (2 voxels keep whole marching cubes around a surface).
 
-    Grid node (i, j, k) sits at ``origin + voxel * (i, j, k)``.
+    Grid node (i, j, k) sits at ``origin + voxel * (i, j, k)``. The cube is grown one axis at a time over the
+    occupied voxels only: the cost follows the surface's voxels, not the volume's (a max-pool over a whole
+    single-map box took 23 s).
     """
-    grid = torch.zeros(shape, dtype=torch.float32)
+    size = torch.tensor(shape)
     index = torch.round((points - origin) / voxel).long()
-    inside = ((index >= 0) & (index < torch.tensor(shape))).all(1)
-    index = index[inside]
-    grid[index[:, 0], index[:, 1], index[:, 2]] = 1.0
+    index = index[((index >= 0) & (index < size)).all(1)]
+    strides = (shape[1] * shape[2], shape[2], 1)
+    linear = torch.unique(index @ torch.tensor(strides))
     reach = max(2, int(-(-radius // voxel)))
-    grown = F.max_pool3d(grid[None, None], kernel_size=2 * reach + 1, stride=1, padding=reach)[0, 0]
-    return grown > 0
+    offsets = torch.arange(-reach, reach + 1)
+    for axis, stride in enumerate(strides):
+        coordinate = (linear // stride) % shape[axis]
+        moved = coordinate[:, None] + offsets
+        keep = (moved >= 0) & (moved < shape[axis])
+        linear = (linear[:, None] + offsets * stride)[keep]
+        linear = torch.unique(linear) if axis < 2 else linear
+    grid = torch.zeros(shape, dtype=torch.bool)
+    grid.view(-1)[linear] = True
+    return grid
