@@ -1,5 +1,6 @@
-"""``mute-slam benchmark`` end to end on suites/smoke.yaml (10 tiny fits): the local pool, a local Ray cluster
-(the same table), a second call that runs nothing, a killed sweep that resumes, and a failing row."""
+"""``mute-slam benchmark`` end to end on suites/smoke.yaml (tiny fits; 6 of its 10 runs: two configs of one row,
+and a row with one config): the local pool, a local Ray cluster (the same table), a second call that runs
+nothing, a killed sweep that resumes, and a failing row."""
 
 from __future__ import annotations
 
@@ -22,7 +23,8 @@ SMOKE = REPO / "suites" / "smoke.yaml"
 # Columns that depend only on the computation (single-thread runs are deterministic), not on timing.
 EXACT = ["ate_rmse_cm", "accuracy_cm", "completion_cm", "completion_ratio_5cm_pct", "completion_ratio_1cm_pct",
          "depth_l1_cm", "parameters", "submaps", "frames"]
-RAY_SUBSET = ["--only", "room/MUTE-SLAM", "apartment/*"]  # 4 of the 10 runs: the whole suite takes 1.5 min more
+LOCAL_SUBSET = ["--only", "room/MUTE-SLAM", "room/w/o tri-plane", "apartment/*"]  # each run costs 15-20 s
+RAY_SUBSET = ["--only", "apartment/*"]  # one run per worker
 
 
 def benchmark(*args, check=True, env=None) -> subprocess.CompletedProcess:
@@ -44,13 +46,13 @@ def logs(out: Path) -> dict[str, str]:
 @pytest.fixture(scope="module")
 def local_sweep(tmp_path_factory) -> Path:
     out = tmp_path_factory.mktemp("bench_local")
-    benchmark(SMOKE, "--out", out, "--workers", 2)
+    benchmark(SMOKE, "--out", out, "--workers", 2, *LOCAL_SUBSET)
     return out
 
 
 def test_local_sweep_writes_the_tables_from_its_run_folders(local_sweep):
     data = results(local_sweep)
-    assert len(data["runs"]) == 10 and {r["status"] for r in data["runs"]} == {"finished"}
+    assert len(data["runs"]) == 6 and {r["status"] for r in data["runs"]} == {"finished"}
     for run in data["runs"]:
         folder = local_sweep / run["folder"]
         [version] = folder.glob("version_*")
@@ -66,14 +68,14 @@ def test_local_sweep_writes_the_tables_from_its_run_folders(local_sweep):
         assert line["finished"] == 2 and line["ate_rmse_cm"] == pytest.approx(sum(mine) / 2)
     table = (local_sweep / "results.md").read_text()
     assert "| room | w/o tri-plane | 2/2 |" in table and "**" in table
-    assert len((local_sweep / "results.csv").read_text().splitlines()) == 1 + 10 + 5
+    assert len((local_sweep / "results.csv").read_text().splitlines()) == 1 + 6 + 3
 
 
 def test_a_second_call_runs_nothing(local_sweep):
     before = logs(local_sweep)
-    result = benchmark(SMOKE, "--out", local_sweep, "--workers", 2)
+    result = benchmark(SMOKE, "--out", local_sweep, "--workers", 2, *LOCAL_SUBSET)
     assert logs(local_sweep) == before  # no run started again
-    assert "10 of 10 runs done, 0 failed" in result.stdout
+    assert "6 of 6 runs done, 0 failed" in result.stdout
     assert {r["status"] for r in results(local_sweep)["runs"]} == {"cached"}
 
 
@@ -126,9 +128,9 @@ def test_ray_cluster_gives_the_same_table(local_sweep, tmp_path):
     finally:
         subprocess.run([ray, "stop"], env=env, capture_output=True, timeout=120)
     local, remote = results(local_sweep), results(out)
-    assert len(remote["runs"]) == 4 and {r["status"] for r in remote["runs"]} == {"finished"}
+    assert len(remote["runs"]) == 2 and {r["status"] for r in remote["runs"]} == {"finished"}
     pairs = [(b["row"], b["config"]) for b in remote["summary"]]
-    assert pairs == [("room", "MUTE-SLAM"), ("apartment", "MUTE-SLAM")]
+    assert pairs == [("apartment", "MUTE-SLAM")]
     for b in remote["summary"]:
         [a] = [a for a in local["summary"] if (a["row"], a["config"]) == (b["row"], b["config"])]
         for key in EXACT:
