@@ -2,11 +2,13 @@
 
 from __future__ import annotations
 
+import pytest
 import torch
 
 from conftest import use_field
 
 from mute_slam.components import DepthLoss, FreeSpaceLoss, RGBLoss, TSDFLoss, TSDFRenderer
+from mute_slam.errors import DataError
 from mute_slam.objective import Objective
 from mute_slam.system import MuteSLAM
 
@@ -72,3 +74,18 @@ def test_a_ray_counts_when_its_surface_lies_in_a_sub_map_whatever_its_far_bound(
     # Tracking filters on the far bound (on 7-Scenes the surface rule tracked worse, 3.36 -> 3.68 cm), as mapping does
     # by default (mapping.ray_end).
     assert Objective(geometric(), ray_end="far")(scene, origins, directions, rgb, torch.full((40,), 2.0)) is None
+
+
+def test_the_band_rule_keeps_a_ray_whose_whole_tsdf_band_lies_in_a_sub_map():
+    """``band``: the depth plus the truncation must lie in a sub-map; the far bound may not (a wall 15 cm inside a
+    box's face, nothing beyond), while a wall nearer the face than the truncation is left out."""
+    scene = MuteSLAM().scene
+    scene.multimap.add_submap(torch.tensor([[-2.0, -2.0, 0.0], [2.0, 2.0, 2.05]]))
+    origins, directions, rgb = torch.zeros(8, 3), torch.tensor([[0.0, 0.0, 1.0]]).repeat(8, 1), torch.rand(8, 3)
+    band, far = Objective(geometric(), ray_end="band"), Objective(geometric(), ray_end="far")
+    assert scene.renderer.truncation == pytest.approx(0.06)
+    assert band(scene, origins, directions, rgb, torch.full((8,), 1.9)) is not None
+    assert far(scene, origins, directions, rgb, torch.full((8,), 1.9)) is None
+    assert band(scene, origins, directions, rgb, torch.full((8,), 2.0)) is None
+    with pytest.raises(DataError, match="ray_end must be one of far, band, surface, got 'end'"):
+        Objective(geometric(), ray_end="end")

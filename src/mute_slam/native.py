@@ -87,6 +87,7 @@ def sources() -> list[Path]:
 
 
 def _build(source: Path) -> str | None:
+    _loaded.pop(source, None)  # a forked worker inherits its parent's loads; this one must try for itself
     load_extension(source)
     return failure(source)
 

@@ -10,6 +10,9 @@ from mute_slam.errors import DataError
 from mute_slam.map.scene import Scene
 
 
+RAY_ENDS = ("far", "band", "surface")
+
+
 class Objective(nn.Module):
     """Sum of ``losses`` over the rays that reach a sub-map (None if no ray does): by default those whose far bound
     (``far_factor`` times the measured depth) lies in one, as the paper's mapping section says; with
@@ -28,8 +31,9 @@ class Objective(nn.Module):
     Args:
         losses: the weighted terms (:mod:`mute_slam.components.losses`).
         outlier_factor: the outlier rule's factor; 0 keeps every ray.
-        ray_end: ``surface`` keeps the rays whose measured surface point lies in a sub-map, ``far`` those whose
-            far bound does. Tracking uses ``far``; mapping and BA ``mapping.ray_end`` (measured:
+        ray_end: ``surface`` keeps the rays whose measured surface point lies in a sub-map, ``band`` those whose
+            TSDF band does to its far end (the depth plus the truncation: every sample the TSDF loss targets),
+            ``far`` those whose far bound does. Tracking uses ``far``; mapping and BA ``mapping.ray_end`` (measured:
             docs/measurements.md, "The ray filter").
     """
 
@@ -37,15 +41,19 @@ class Objective(nn.Module):
         super().__init__()
         if outlier_factor < 0:
             raise DataError(f"outlier_factor must be >= 0, got {outlier_factor}")
-        if ray_end not in ("surface", "far"):
-            raise DataError(f"ray_end must be 'surface' or 'far', got {ray_end!r}")
+        if ray_end not in RAY_ENDS:
+            raise DataError(f"ray_end must be one of {', '.join(RAY_ENDS)}, got {ray_end!r}")
         self.losses = nn.ModuleList(losses)
         self.outlier_factor, self.ray_end = outlier_factor, ray_end
         self.reads_color = any(getattr(loss, "reads_color", True) for loss in losses)
 
     def forward(self, scene: Scene, origins: torch.Tensor, directions: torch.Tensor, rgb: torch.Tensor,
                 depth: torch.Tensor) -> torch.Tensor | None:
-        reach = depth * scene.renderer.far_factor if self.ray_end == "far" else depth
+        reach = depth
+        if self.ray_end == "far":
+            reach = depth * scene.renderer.far_factor
+        elif self.ray_end == "band":
+            reach = depth + scene.renderer.truncation
         keep = scene.multimap.route(origins + reach[:, None] * directions) >= 0
         if not bool(keep.any()):
             return None

@@ -84,7 +84,8 @@ class MappingConfig:
             are faster but cost accuracy (``suites/mapping_samples.yaml``, two seeds: room ATE 1.44 cm with
             32, 1.93 with 24, 1.75 with 16; Depth L1 5.4 -> 6.0-6.1 cm), so the configs keep 32.
         ray_end: which rays mapping and BA keep: ``far``, those whose far bound lies in a sub-map (the paper's
-            mapping section; tracking always does this), or ``surface``, those whose measured surface point does.
+            mapping section; tracking always does this), ``band``, those whose TSDF band does (the measured depth
+            plus the truncation), or ``surface``, those whose measured surface point does.
             ``far`` never trains a wall within 0.2 x its depth of a box's face with no sub-map beyond (Replica
             layout room, l = 1 m: Depth L1 16.7 -> 6.6 cm with ``surface`` on one run), but ``surface`` tracked
             worse on the synthetic apartment (300 frames, one seed: 2.25 -> 3.05 cm) and on the Replica-layout
@@ -109,7 +110,7 @@ class MappingConfig:
     optimise_poses: bool = True
     current_frame_share: float = 0.5
     n_stratified: int | None = None
-    ray_end: Literal["far", "surface"] = "far"
+    ray_end: Literal["far", "band", "surface"] = "far"
     sparse_tables: bool = False
 
 
