@@ -92,10 +92,10 @@ def _build(source: Path) -> str | None:
     return failure(source)
 
 
-def build_all(paths: list[Path] | None = None) -> dict[Path, str | None]:
-    """Build ``paths`` (default: :func:`sources`), one process each, at most one per core; the reason per
-    source that could not be built (None: built or loaded)."""
-    paths = sources() if paths is None else paths
+def build_all() -> dict[Path, str | None]:
+    """Build every source, one process each, at most one per core; the reason per source that could not be
+    built (None: built or loaded)."""
+    paths = sources()
     workers = max(1, min(len(paths), os.cpu_count() or 1))
     with concurrent.futures.ProcessPoolExecutor(workers) as pool:
         return dict(zip(paths, pool.map(_build, paths)))

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import pytest
 import torch
 
 from mute_slam.keyframes import KeyframeStore
@@ -54,6 +55,18 @@ def test_new_submap_only_when_enough_points_are_outside():
     assert system.map_optimiser.group_names == ["decoders", "submap0", "submap1"]
     tables = {id(p) for p in system.scene.multimap.submaps[1].parameters()}
     assert {id(p) for p in system.map_optimiser.optimizer.param_groups[2]["params"]} == tables
+
+
+def test_depth_factor_allocates_for_far_bounds_beyond_every_box():
+    """A wall 0.4 m inside the box's far face (z = 3): its surface points are inside, its rays' far bounds at
+    1.2 x 2.6 m are not. Counting surface points (the paper) allocates nothing; counting far bounds does, with
+    the box around them."""
+    multimap = MuteSLAM().scene.multimap
+    multimap.add_submap(torch.tensor([[-5.0, -5.0, -1.0], [5.0, 5.0, 3.0]]))
+    frame, generator = _wall_frame(1, 0.0, depth=2.6), torch.Generator().manual_seed(0)
+    assert SubmapAllocation(expand=1.0).new_bound(multimap, frame, frame.pose, generator) is None
+    bound = SubmapAllocation(expand=1.0, depth_factor=1.2).new_bound(multimap, frame, frame.pose, generator)
+    assert bound is not None and float(bound[1, 2]) == pytest.approx(1.2 * 2.6 + 1.0)
 
 
 def test_keyframes_every_k_and_on_submap_creation():

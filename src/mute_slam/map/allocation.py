@@ -30,17 +30,21 @@ class SubmapAllocation:
         outlier_factor: outlier cut on squared distance to the centroid, in multiples of its mean.
         max_extent: the longest side a sub-map may have, in metres; a longer one means depth in the wrong
             units (its tables would not fit in memory), an error naming the frame.
+        depth_factor: the points lie at this many times the measured depth: 1 the surface (the paper); the
+            renderer's ``far_factor`` (1.2) the far bounds that the objective's ray filter tests, so that no
+            surface in view is left without a sub-map that holds its rays' far bounds.
     """
 
     def __init__(self, threshold: float = 0.25, expand: float = 1.5, samples: int = 1000,
-                 outlier_factor: float = 10.0, max_extent: float = 50.0) -> None:
+                 outlier_factor: float = 10.0, max_extent: float = 50.0, depth_factor: float = 1.0) -> None:
         if not 0 <= threshold < 1:
             raise DataError(f"submaps.threshold must be in [0, 1), got {threshold}")
-        if expand <= 0 or samples < 1 or outlier_factor <= 0 or max_extent <= 2 * expand:
+        if expand <= 0 or samples < 1 or outlier_factor <= 0 or max_extent <= 2 * expand or depth_factor < 1:
             raise DataError(f"invalid submaps options: expand={expand}, samples={samples}, "
-                            f"outlier_factor={outlier_factor}, max_extent={max_extent} (must exceed 2 x expand)")
+                            f"outlier_factor={outlier_factor}, max_extent={max_extent} (must exceed 2 x expand), "
+                            f"depth_factor={depth_factor} (must be >= 1)")
         self.threshold, self.expand, self.samples, self.outlier_factor = threshold, expand, samples, outlier_factor
-        self.max_extent = max_extent
+        self.max_extent, self.depth_factor = max_extent, depth_factor
         self.last_outside_fraction = float("nan")
 
     def points(self, frame: Frame, pose: torch.Tensor, generator: torch.Generator) -> torch.Tensor:
@@ -49,7 +53,7 @@ class SubmapAllocation:
         if uv.shape[0] == 0:
             return pose[:3, 3][None].clone()
         uv = uv[torch.randint(0, uv.shape[0], (self.samples,), generator=generator)]
-        points = backproject(uv, frame.depth[uv[:, 1], uv[:, 0]], frame.camera, pose)
+        points = backproject(uv, frame.depth[uv[:, 1], uv[:, 0]] * self.depth_factor, frame.camera, pose)
         squared = ((points - points.mean(0)) ** 2).sum(-1)
         points = points[squared < self.outlier_factor * squared.mean()]
         return torch.cat([points, pose[:3, 3][None]])
