@@ -1,6 +1,6 @@
 # MUTE-SLAM on Replica (NICE-SLAM render layout): the paper's Replica hyper-parameters
 # (P 0.2, l 1 m, N_d 8, tracking 10 x 1000, mapping 2000 rays every 5 frames, BA every 20 frames, G 40), but
-# 20 mapping iterations instead of 10 (below).
+# 20 mapping iterations instead of 10 and allocation over the rays' far bounds (both below).
 # mute-slam fit --config configs/replica.yaml --data.root /path/to/Replica/room0
 seed_everything: 0
 trainer:
@@ -32,13 +32,16 @@ model:
   # --frames 200, 640x480, noise on), seeds 0 / 1, one thread: ATE 6.88 / 4.05 cm with 10, 1.73 / 2.34 with 20,
   # 1.2 -> 1.45 s/frame; the other difference from the synthetic config, pose rate 2e-4 in mapping, gave 5.18 cm
   # alone (seed 0) and 2.73 with 20 iterations, so it stays at the reference 1e-3.
-  # Mapping keeps the far-bound ray filter (mapping.ray_end far, the default): keeping rays by their surface point
-  # fills the holes at sub-map faces (Depth L1 16.7 -> 6.6 cm on one run of the room in this layout), but on two
-  # threads, 200 frames, seeds 0 / 1, it tracked at 6.35 / 2.38 cm against 1.63 / 2.94 (Depth L1 29.1 / 7.1 against
-  # 16.7 / 10.4 cm): better on one seed, far worse on the other (docs/measurements.md "The ray filter").
+  # Mapping keeps the far-bound ray filter (mapping.ray_end far, the default), and allocation counts the rays' far
+  # bounds (submaps.depth_factor 1.2, the renderer's far_factor; the paper counts surface points), so that no wall
+  # near a box's face is left without a sub-map holding its rays' far bounds, which the filter then drops and the
+  # map never learns. The room in this layout, 200 frames, 2 threads, seeds 0 / 1 (docs/measurements.md, "Holes at
+  # sub-map faces"): ATE 2.40 / 3.41 -> 1.39 / 1.57 cm, completion ratio 92.5 / 59.8 -> 98.3 / 98.1 %, Depth L1
+  # 18.2 / 22.4 -> 5.1 / 5.2 cm, 5 sub-maps instead of 4, 0.96 / 0.81 -> 1.24 / 1.22 s/frame. Keeping rays by their
+  # surface (ray_end surface) or their TSDF band (band) instead tracked far worse on one seed of two.
   mapping: {every: 5, iters: 20, rays: 2000, window: 20, first_iters: 100}
   bundle_adjustment: {enabled: true, every: 20, keyframes: 40, iters: 10, rays: 4000}
-submaps: {threshold: 0.2, expand: 1.0}
+submaps: {threshold: 0.2, expand: 1.0, depth_factor: 1.2}
 keyframes: {every: 5}
 data:
   class_path: mute_slam.data.ReplicaDataModule
