@@ -89,8 +89,9 @@ class MappingConfig:
             ``far`` never trains a wall within 0.2 x its depth of a box's face with no sub-map beyond (Replica
             layout room, l = 1 m: Depth L1 16.7 -> 6.6 cm with ``surface`` on one run), but ``surface`` tracked
             worse on the synthetic apartment (300 frames, one seed: 2.25 -> 3.05 cm) and on the Replica-layout
-            room (2 threads, seeds 0 / 1: 1.63 / 2.94 -> 6.35 / 2.38 cm), so every config keeps ``far``
-            (docs/measurements.md, "The ray filter").
+            room (2 threads, seeds 0 / 1: 1.63 / 2.94 -> 6.35 / 2.38 cm), and ``band`` too (2.40 / 3.41 -> 3.99 /
+            2.69 cm), so every config keeps ``far``; allocation over the far bounds (``submaps.depth_factor``)
+            closes those holes instead (docs/measurements.md, "The ray filter", "Holes at sub-map faces").
         sparse_tables: the hash tables get row-sparse gradients and Adam updates only the rows a batch touched
             (lazy Adam: an untouched row keeps its value, where dense Adam moves it on its momentum); it saves
             the zero fill and the whole-table Adam pass, but a batch touches 16-45 % of a table's rows and the
