@@ -35,10 +35,11 @@ model:
   # Mapping keeps the far-bound ray filter (mapping.ray_end far, the default), and allocation counts the rays' far
   # bounds (submaps.depth_factor 1.2, the renderer's far_factor; the paper counts surface points), so that no wall
   # near a box's face is left without a sub-map holding its rays' far bounds, which the filter then drops and the
-  # map never learns. The room in this layout, 200 frames, 2 threads, seeds 0 / 1 (docs/measurements.md, "Holes at
-  # sub-map faces"): ATE 2.40 / 3.41 -> 1.39 / 1.57 cm, completion ratio 92.5 / 59.8 -> 98.3 / 98.1 %, Depth L1
-  # 18.2 / 22.4 -> 5.1 / 5.2 cm, 5 sub-maps instead of 4, 0.96 / 0.81 -> 1.24 / 1.22 s/frame. Keeping rays by their
-  # surface (ray_end surface) or their TSDF band (band) instead tracked far worse on one seed of two.
+  # map never learns. The room in this layout, 200 frames, 2 threads (docs/measurements.md, "Holes at
+  # sub-map faces"), seeds 0 / 1 / 2: ATE 2.40 / 3.41 / 2.46 -> 1.39 / 1.57 / 1.93 cm, completion ratio 92.5 / 59.8 /
+  # 82.1 -> 98.3 / 98.1 / 94.5 %, Depth L1 18.2 / 22.4 / 24.2 -> 5.1 / 5.2 / 7.8 cm, 5 sub-maps instead of 4, about
+  # 1.25x the time per frame. Keeping rays by their surface (ray_end surface) or their TSDF band (band) instead
+  # tracked far worse on one seed of two.
   mapping: {every: 5, iters: 20, rays: 2000, window: 20, first_iters: 100}
   bundle_adjustment: {enabled: true, every: 20, keyframes: 40, iters: 10, rays: 4000}
 submaps: {threshold: 0.2, expand: 1.0, depth_factor: 1.2}
