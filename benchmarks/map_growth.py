@@ -9,10 +9,13 @@ records each phase's seconds and iterations. With ``--variants`` (frame_time.py'
 each variant in turn (the states themselves come from one pass of the config as it is). Reported: medians over
 rounds, per variant and state; with ``--profile`` one profiled pass per state of the first variant (PyTorch's
 profiler, the ops that grew most), with ``--inside`` one untimed pass per state counting the encoded points that
-fall inside a sub-map (the hash-grid kernel works on those). Run, e.g.::
+fall inside a sub-map (the hash-grid kernel works on those). ``--keep FILE`` keeps the states (the first pass
+takes about as long as the run up to the last state) for the next invocation with the same config and ``--at``.
+Run, e.g.::
 
     python benchmarks/map_growth.py --config configs/synthetic_apartment.yaml --at 100 600 --frames 10 --rounds 3
     python benchmarks/map_growth.py --at 1 550 --frames 50 --rounds 2 --variants dense_tables sparse_tables
+    python benchmarks/map_growth.py --at 1 550 --frames 30 --rounds 1 --profile --keep /tmp/apartment_states.pt
 
 The last line is ``growth: <last state's s/frame / first state's>`` of the first variant.
 """
@@ -30,6 +33,7 @@ import torch
 import yaml
 
 from frame_time import REPO, VARIANTS, PhaseTimer, apply_switches, build, variant_config
+from mute_slam.atomic import atomic_write
 from mute_slam.checkpoint import restore_system
 from mute_slam.encoding import cpp_kernel
 from mute_slam.map.multi_map import MultiMap
@@ -127,6 +131,9 @@ def main() -> None:
     parser.add_argument("--profile", action="store_true", help="one profiled pass per state: the ops that grew")
     parser.add_argument("--inside", action="store_true",
                         help="one untimed pass per state: the share of encoded points inside a sub-map")
+    parser.add_argument("--keep", type=Path,
+                        help="a file for the states: read where it holds this config's states at --at, else "
+                             "written after the first pass (which then need not be run again)")
     args = parser.parse_args()
     torch.set_num_threads(args.threads)
     at = sorted(args.at)
@@ -141,12 +148,20 @@ def main() -> None:
 
     torch.manual_seed(0)
     system, dataset = build(config, {})
-    states = {}
-    for index in range(at[-1]):
-        system.step(dataset[index])
-        if index + 1 in at:
-            system.slam_loop.close()
-            states[index + 1] = snapshot(system)
+    key = {"config": yaml.safe_dump(config), "at": at}
+    kept = torch.load(args.keep, weights_only=False) if args.keep and args.keep.exists() else None
+    if kept and kept["key"] == key:
+        states = kept["states"]
+        print(f"states read from {args.keep}")
+    else:
+        states = {}
+        for index in range(at[-1]):
+            system.step(dataset[index])
+            if index + 1 in at:
+                system.slam_loop.close()
+                states[index + 1] = snapshot(system)
+        if args.keep:
+            atomic_write(args.keep, lambda tmp: torch.save({"key": key, "states": states}, tmp))
     del system
 
     configs = {name: variant_config(config, VARIANTS[name]) for name in args.variants}
