@@ -10,7 +10,7 @@ each variant in turn (the states themselves come from one pass of the config as 
 rounds, per variant and state; with ``--profile`` one profiled pass per state of the first variant (PyTorch's
 profiler, the ops that grew most), with ``--inside`` one untimed pass per state counting the encoded points that
 fall inside a sub-map (the hash-grid kernel works on those). ``--keep FILE`` keeps the states (the first pass
-takes about as long as the run up to the last state) for the next invocation with the same config and ``--at``.
+takes about as long as the run up to the last state) for the next invocation with the same config, ``--at`` and threads.
 Run, e.g.::
 
     python benchmarks/map_growth.py --config configs/synthetic_apartment.yaml --at 100 600 --frames 10 --rounds 3
@@ -148,7 +148,10 @@ def main() -> None:
 
     torch.manual_seed(0)
     system, dataset = build(config, {})
-    key = {"config": yaml.safe_dump(config), "at": at}
+    # The states depend on the config (not on how many frames are timed after them) and the thread count.
+    data_options = {k: v for k, v in data.items() if k != "max_frames"}
+    key = {"config": yaml.safe_dump({**config, "data": {**config["data"], "init_args": data_options}}), "at": at,
+           "threads": torch.get_num_threads()}
     kept = torch.load(args.keep, weights_only=False) if args.keep and args.keep.exists() else None
     if kept and kept["key"] == key:
         states = kept["states"]
