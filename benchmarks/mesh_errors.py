@@ -44,18 +44,21 @@ def describe(name: str, distances: np.ndarray, far: float) -> None:
           f"mean of the rest {100 * near.mean():5.2f} cm")
 
 
-def depth_l1_split(predicted, truth, views: int) -> None:
-    """Depth L1 over the views ``mute-slam eval`` uses (seed 0, the first ``views``), missed and hit pixels apart."""
-    total, missed, hits = 0.0, 0, []
-    for depth, gt in view_depths(predicted, truth, views):
-        error = np.abs(depth - gt)
-        total, missed = total + error.sum(), missed + int((depth == 0).sum())
-        hits.append(error[depth > 0])
-    hit = np.concatenate(hits)
-    pixels = len(hit) + missed
-    print(f"Depth L1 ({views} views) {100 * total / pixels:.2f} cm: missed pixels {100 * missed / pixels:.2f} % "
-          f"({100 * (total - hit.sum()) / total:.0f} % of it) | hit pixels mean {100 * hit.mean():.2f} cm, median "
-          f"{100 * np.median(hit):.2f} cm, beyond 5 cm {100 * (hit >= 0.05).mean():.2f} %")
+def depth_l1_split(predicted, truth, views: int, observed_by) -> None:
+    """Depth L1 over the views ``mute-slam eval`` uses (seed 0, the first ``views``), missed and hit pixels apart,
+    over all pixels and over those whose surface a culling view saw."""
+    errors, depths, seen = [], [], []
+    for depth, gt, observed in view_depths(predicted, truth, views, observed_by=observed_by):
+        errors.append(np.abs(depth - gt))
+        depths.append(depth)
+        seen.append(observed)
+    errors, depths, seen = np.concatenate(errors), np.concatenate(depths), np.concatenate(seen)
+    for name, keep in [("all pixels", np.ones_like(seen)), ("observed pixels", seen)]:
+        error, hit = errors[keep], depths[keep] > 0
+        print(f"Depth L1 ({views} views, {name}, {100 * keep.mean():.0f} %) {100 * error.mean():.2f} cm: missed "
+              f"{100 * (~hit).mean():.2f} % of the pixels ({100 * error[~hit].sum() / error.sum():.0f} % of it) | "
+              f"hit pixels mean {100 * error[hit].mean():.2f} cm, median {100 * np.median(error[hit]):.2f} cm, "
+              f"beyond 5 cm {100 * (error[hit] >= 0.05).mean():.2f} %")
 
 
 def holes_by_observation(run: Path, gt: np.ndarray, to_pred: np.ndarray, far: float) -> None:
@@ -104,7 +107,7 @@ def main() -> None:
     describe("completion (truth -> pred)", to_pred, args.far)
     print(f"completion ratio < 1 cm {100 * (to_pred < 0.01).mean():.1f} %, < 5 cm {100 * (to_pred < 0.05).mean():.1f} %")
     if args.depth_views:
-        depth_l1_split(predicted, truth, args.depth_views)
+        depth_l1_split(predicted, truth, args.depth_views, views)
     if (args.run / "checkpoints" / "last.ckpt").is_file():
         holes_by_observation(args.run, gt, to_pred, args.far)
 

@@ -63,10 +63,12 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--frames", type=int, default=60, help="frames of the room (default 60)")
     parser.add_argument("--mapping-iters", type=int, default=20, help="mapping iterations every 5 frames")
+    parser.add_argument("--noise", choices=("on", "off"), default="on", help="the room's sensor model")
     parser.add_argument("--variants", nargs="+", default=list(VARIANTS), choices=list(VARIANTS))
     args = parser.parse_args()
-    data = SyntheticDataset("room", frames=200, width=320, height=240, max_frames=args.frames)
-    print(f"room 320x240, {args.frames} frames, tracking 10 x 1000 rays, mapping {args.mapping_iters} x 2000 "
+    data = SyntheticDataset("room", frames=200, width=320, height=240, noise=args.noise == "on",
+                            max_frames=args.frames)
+    print(f"room 320x240, noise {args.noise}, {args.frames} frames, tracking 10 x 1000 rays, mapping {args.mapping_iters} x 2000 "
           f"every 5 frames, threads {torch.get_num_threads()}")
     print(f"{'variant':32s} {'mean cm':>8s} {'median cm':>10s} {'max cm':>7s}")
     for name in args.variants:

@@ -16,6 +16,9 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("--depth-views", type=int, default=100, help="virtual views for Depth L1 (peers: 1000)")
     p.add_argument("--cull-every", type=int, default=10, help="use every N-th ground-truth frame for culling")
     p.add_argument("--no-cull", action="store_true", help="evaluate the meshes without culling")
+    p.add_argument("--align", choices=("none", "icp"), default="none",
+                   help="move the mesh onto the ground truth by rigid ICP first, as the peers' eval_recon does "
+                        "(default: none, the stricter figure)")
     p.add_argument("--max-difference", type=float, default=0.02, help="time-stamp pairing tolerance in s")
     return p
 
@@ -25,7 +28,7 @@ def main(argv: list[str]) -> int:
 
     args = parser().parse_args(argv)
     results = evaluate_run(args.run, args.gt_mesh, args.mesh, args.samples, args.seed, args.depth_views,
-                           args.cull_every, not args.no_cull, args.max_difference)
+                           args.cull_every, not args.no_cull, args.max_difference, args.align)
     print(summary(results))
     print(f"written: {args.run / 'eval.json'}")
     return 0

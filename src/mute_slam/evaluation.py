@@ -12,6 +12,7 @@ from mute_slam.atomic import atomic_write_json
 from mute_slam.errors import DataError
 from mute_slam.metrics.culling import View, cull_mesh
 from mute_slam.metrics.depth_l1 import VIEW_CAMERA, depth_l1_split
+from mute_slam.metrics.mesh_alignment import align_mesh
 from mute_slam.metrics.reconstruction import reconstruction_metrics
 from mute_slam.metrics.trajectory_report import trajectory_report
 from mute_slam.trajectory_io import read_tum
@@ -58,14 +59,27 @@ def load_mesh(path: Path, what: str) -> trimesh.Trimesh:
     return mesh
 
 
+ALIGNMENTS = ("none", "icp")
+
+
 def evaluate_reconstruction(mesh_path: Path, gt_mesh_path: Path, views: list[View] | None, samples: int = 200_000,
-                            seed: int = 0, depth_views: int = 100, cull_tolerance: float = 0.06) -> dict:
+                            seed: int = 0, depth_views: int = 100, cull_tolerance: float = 0.06,
+                            align: str = "none") -> dict:
     """Accuracy, completion, completion ratios and Depth L1 of a mesh against the ground-truth mesh; both are
-    first culled to what ``views`` saw (skipped when ``views`` is None)."""
+    first culled to what ``views`` saw (skipped when ``views`` is None), and with ``align="icp"`` the mesh is
+    then moved onto the ground truth (:func:`~mute_slam.metrics.mesh_alignment.align_mesh`, the peers' step)."""
+    if align not in ALIGNMENTS:
+        raise DataError(f"--align must be one of {', '.join(ALIGNMENTS)}, got {align!r}")
     predicted, ground_truth = load_mesh(mesh_path, "mesh"), load_mesh(gt_mesh_path, "ground-truth mesh")
     if views:
         predicted, ground_truth = cull_mesh(predicted, views, cull_tolerance), cull_mesh(ground_truth, views,
                                                                                          cull_tolerance)
+    alignment = None
+    if align == "icp":
+        try:
+            predicted, alignment = align_mesh(predicted, ground_truth, seed=seed)
+        except ValueError as error:
+            raise DataError(f"{mesh_path}: {error}") from None
     results = reconstruction_metrics(predicted, ground_truth, samples, seed).as_dict()
     # Over observed ground truth: the same views' pixels on surface a camera saw (the peers' unseen-point rule's aim).
     results["depth_l1_m"], observed = depth_l1_split(predicted, ground_truth, depth_views, seed, observed_by=views,
@@ -77,19 +91,23 @@ def evaluate_reconstruction(mesh_path: Path, gt_mesh_path: Path, views: list[Vie
         "mesh": str(mesh_path), "gt_mesh": str(gt_mesh_path),
         "culling": (f"faces (split to edges <= 5 cm) with a vertex in some frustum and at most {cull_tolerance} m "
                     f"behind the recorded depth, {len(views)} ground-truth views, both meshes") if views else "none",
-        "samples_per_mesh": samples, "seed": seed, "alignment": "none",
+        "samples_per_mesh": samples, "seed": seed,
+        "alignment": ("rigid point-to-point ICP of the culled mesh onto the culled ground truth (pairs within 0.1 m, "
+                      "identity start, 100000 surface samples each), before every metric" if alignment else "none"),
         "completion_ratio_thresholds_m": [0.05, 0.01],
         "depth_l1": (f"{depth_views} random views inside the ground-truth box (60 %), {c.width}x{c.height} f={c.fx}, "
                      "pixels with ground-truth depth in (0, 19) m, missing predicted depth counts as 0"
                      + ("; depth_l1_observed_m: the same views' pixels whose ground-truth surface point a culling "
                         "view saw (the culling's rule)" if views else "")),
     }
+    if alignment:
+        results["mesh_alignment"] = alignment.as_dict()
     return results
 
 
 def evaluate_run(run_dir: str | Path, gt_mesh: str | Path | None = None, mesh: str | Path | None = None,
                  samples: int = 200_000, seed: int = 0, depth_views: int = 100, cull_every: int = 10,
-                 cull: bool = True, max_difference: float = 0.02) -> dict:
+                 cull: bool = True, max_difference: float = 0.02, align: str = "none") -> dict:
     """Everything :func:`evaluate_trajectory` and (with a ground-truth mesh) :func:`evaluate_reconstruction`
     give, written to ``eval.json``. The ground-truth mesh defaults to the one the data set has."""
     run_dir = Path(run_dir)
@@ -102,7 +120,7 @@ def evaluate_run(run_dir: str | Path, gt_mesh: str | Path | None = None, mesh: s
     if gt_mesh:
         views = observing_views(run_dataset(run_dir), cull_every) if cull else None
         results.update(evaluate_reconstruction(Path(mesh or run_dir / "mesh" / "final.ply"), Path(gt_mesh), views,
-                                               samples, seed, depth_views))
+                                               samples, seed, depth_views, align=align))
     atomic_write_json(run_dir / "eval.json", results)
     return results
 
@@ -113,6 +131,11 @@ def summary(results: dict) -> str:
     if "ate_rmse_m" in results:
         lines.append(f"ATE RMSE        {results['ate_rmse_m'] * 100:8.2f} cm  ({results['ate_pairs']} poses, "
                      f"mean {results['ate_mean_m'] * 100:.2f}, max {results['ate_max_m'] * 100:.2f} cm)")
+    if "mesh_alignment" in results:
+        moved = results["mesh_alignment"]["transform"]
+        shift = sum(row[3] ** 2 for row in moved[:3]) ** 0.5
+        lines.append(f"mesh moved onto the ground truth by ICP first (shift {shift * 100:.2f} cm; "
+                     f"{results['mesh_alignment']['inlier_fraction'] * 100:.1f} % of it within 10 cm):")
     if "accuracy_m" in results:
         lines += [f"Accuracy        {results['accuracy_m'] * 100:8.2f} cm",
                   f"Completion      {results['completion_m'] * 100:8.2f} cm",
