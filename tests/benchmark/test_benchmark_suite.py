@@ -15,6 +15,7 @@ from mute_slam.benchmark.compare import compare, format_comparison, read_results
 from mute_slam.benchmark.execute import last_error
 from mute_slam.benchmark.results import markdown, run_row, summary_rows, write_results
 from mute_slam.benchmark.suite import load_suite, slug
+from mute_slam.benchmark.worker import eval_argv
 from mute_slam.errors import DataError
 
 SUITES = REPO / "suites"
@@ -54,6 +55,8 @@ def test_key_follows_what_the_run_reads(tmp_path):
     assert load_suite(_suite(tmp_path, text), threads=2).runs[0].key != key
     run = load_suite(_suite(tmp_path, text)).runs[0]
     assert run.args == ["--model.tracking.rays=10"] and run.seed == 3
+    aligned = load_suite(_suite(tmp_path, "eval: {align: icp, no_cull: true}\n" + text)).runs[0]
+    assert aligned.key != key and eval_argv(aligned, Path("r")) == ["eval", "r", "--align", "icp", "--no-cull"]
 
 
 @pytest.mark.parametrize("text, says", [

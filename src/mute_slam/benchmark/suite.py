@@ -20,7 +20,7 @@ from mute_slam.run_config import read_yaml
 SUITE_KEYS = {"name", "description", "threads", "seeds", "data_dir", "eval", "configs", "rows"}
 ROW_KEYS = {"name", "config", "root", "args", "configs"}
 CONFIG_KEYS = {"name", "config", "args"}
-EVAL_KEYS = {"samples", "depth_views", "cull_every", "no_cull"}
+EVAL_KEYS = {"samples", "depth_views", "cull_every", "no_cull", "align"}
 
 
 @dataclass(frozen=True)
