@@ -68,8 +68,8 @@ def main() -> None:
     args = parser.parse_args()
     data = SyntheticDataset("room", frames=200, width=320, height=240, noise=args.noise == "on",
                             max_frames=args.frames)
-    print(f"room 320x240, noise {args.noise}, {args.frames} frames, tracking 10 x 1000 rays, mapping {args.mapping_iters} x 2000 "
-          f"every 5 frames, threads {torch.get_num_threads()}")
+    print(f"room 320x240, noise {args.noise}, {args.frames} frames, tracking 10 x 1000 rays, mapping "
+          f"{args.mapping_iters} x 2000 every 5 frames, threads {torch.get_num_threads()}")
     print(f"{'variant':32s} {'mean cm':>8s} {'median cm':>10s} {'max cm':>7s}")
     for name in args.variants:
         lr_t, lr_r, renderer = VARIANTS[name]

@@ -12,7 +12,7 @@ from mute_slam.atomic import atomic_write_json
 from mute_slam.errors import DataError
 from mute_slam.metrics.culling import View, cull_mesh
 from mute_slam.metrics.depth_l1 import VIEW_CAMERA, depth_l1_split
-from mute_slam.metrics.mesh_alignment import align_mesh
+from mute_slam.metrics import mesh_alignment
 from mute_slam.metrics.reconstruction import reconstruction_metrics
 from mute_slam.metrics.trajectory_report import trajectory_report
 from mute_slam.trajectory_io import read_tum
@@ -77,7 +77,7 @@ def evaluate_reconstruction(mesh_path: Path, gt_mesh_path: Path, views: list[Vie
     alignment = None
     if align == "icp":
         try:
-            predicted, alignment = align_mesh(predicted, ground_truth, seed=seed)
+            predicted, alignment = mesh_alignment.align_mesh(predicted, ground_truth, seed=seed)
         except ValueError as error:
             raise DataError(f"{mesh_path}: {error}") from None
     results = reconstruction_metrics(predicted, ground_truth, samples, seed).as_dict()
@@ -92,8 +92,9 @@ def evaluate_reconstruction(mesh_path: Path, gt_mesh_path: Path, views: list[Vie
         "culling": (f"faces (split to edges <= 5 cm) with a vertex in some frustum and at most {cull_tolerance} m "
                     f"behind the recorded depth, {len(views)} ground-truth views, both meshes") if views else "none",
         "samples_per_mesh": samples, "seed": seed,
-        "alignment": ("rigid point-to-point ICP of the culled mesh onto the culled ground truth (pairs within 0.1 m, "
-                      "identity start, 100000 surface samples each), before every metric" if alignment else "none"),
+        "alignment": ("rigid point-to-point ICP of the culled mesh onto the culled ground truth (pairs within "
+                      f"{mesh_alignment.MAX_DISTANCE} m, identity start, {mesh_alignment.SAMPLES} surface samples "
+                      "each), before every metric" if alignment else "none"),
         "completion_ratio_thresholds_m": [0.05, 0.01],
         "depth_l1": (f"{depth_views} random views inside the ground-truth box (60 %), {c.width}x{c.height} f={c.fx}, "
                      "pixels with ground-truth depth in (0, 19) m, missing predicted depth counts as 0"

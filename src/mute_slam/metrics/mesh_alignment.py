@@ -18,6 +18,8 @@ from mute_slam.metrics.ate import align_trajectories
 from mute_slam.metrics.reconstruction import sample_surface
 from mute_slam.runtime import ieee_denormals
 
+MAX_DISTANCE = 0.1  # metres: the peers' correspondence threshold
+SAMPLES = 100_000  # surface points per mesh
 
 @dataclass
 class MeshAlignment:
@@ -33,7 +35,7 @@ class MeshAlignment:
                 "inlier_fraction": self.inlier_fraction, "inlier_rmse_m": self.inlier_rmse_m}
 
 
-def icp(source: np.ndarray, target: np.ndarray, max_distance: float = 0.1, iterations: int = 30,
+def icp(source: np.ndarray, target: np.ndarray, max_distance: float = MAX_DISTANCE, iterations: int = 30,
         tolerance: float = 1e-6) -> MeshAlignment:
     """Point-to-point ICP of ``source`` (N, 3) onto ``target`` (M, 3) from the identity: each step pairs every
     source point with its nearest target point, keeps pairs within ``max_distance`` and solves the rigid fit
@@ -65,8 +67,8 @@ def icp(source: np.ndarray, target: np.ndarray, max_distance: float = 0.1, itera
     return MeshAlignment(transform, done, float(inliers.mean()), float(np.sqrt((distance[inliers] ** 2).mean())))
 
 
-def align_mesh(predicted: trimesh.Trimesh, ground_truth: trimesh.Trimesh, samples: int = 100_000, seed: int = 0,
-               max_distance: float = 0.1) -> tuple[trimesh.Trimesh, MeshAlignment]:
+def align_mesh(predicted: trimesh.Trimesh, ground_truth: trimesh.Trimesh, samples: int = SAMPLES, seed: int = 0,
+               max_distance: float = MAX_DISTANCE) -> tuple[trimesh.Trimesh, MeshAlignment]:
     """``predicted`` moved onto ``ground_truth`` by :func:`icp` on ``samples`` surface points of each."""
     alignment = icp(sample_surface(predicted, samples, seed + 10), sample_surface(ground_truth, samples, seed + 11),
                     max_distance)
