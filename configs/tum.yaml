@@ -36,11 +36,12 @@ model:
   # fr1/xyz sample (32 frames), seeds 0 / 1, one thread per run, two at a time: colour weight 5 (the reference)
   # 1.12 / 1.21 cm, 1 0.92 / 0.98, 0 0.76 / 0.96. Kinect v1 colour is registered to depth only approximately and
   # has rolling shutter and auto exposure; which of these the colour term suffers from is not established.
+  # Nor the free-space term: on a map from ground-truth poses it lifts every tracked frame (docs/measurements.md,
+  # "Why the room's trajectory drifts up"); here seeds 0 / 1, one thread per run, two at a time: 0.80 / 0.89 cm
+  # with it, 0.71 / 0.72 without (7-Scenes: 3.67 / 3.40 against 3.49 / 3.56, so configs/7scenes.yaml keeps it).
   tracking_losses:
     - class_path: mute_slam.components.DepthLoss
       init_args: {weight: 1.0}
-    - class_path: mute_slam.components.FreeSpaceLoss
-      init_args: {weight: 10.0}
     - class_path: mute_slam.components.TSDFLoss
       init_args: {mid_weight: 200.0, tail_weight: 50.0}
   mapping: {every: 5, iters: 20, rays: 2000, window: 20, first_iters: 100}
