@@ -1,4 +1,4 @@
-# Tracking with the reference code's four terms (every config) and without the free-space term
+# Tracking with the reference code's four terms (the synthetic configs') and without the free-space term
 # (configs/ablations/tracking_no_free_space.yaml), on the demo room with and without sensor noise and on the
 # apartment; one thread per run. The apartment's runs take about 22 minutes each, two at a time.
 #   mute-slam benchmark suites/tracking_terms.yaml --out bench/tracking_terms [--only 'room*/*']

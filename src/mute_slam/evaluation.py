@@ -10,9 +10,9 @@ import trimesh
 
 from mute_slam.atomic import atomic_write_json
 from mute_slam.errors import DataError
+from mute_slam.metrics import mesh_alignment
 from mute_slam.metrics.culling import View, cull_mesh
 from mute_slam.metrics.depth_l1 import VIEW_CAMERA, depth_l1_split
-from mute_slam.metrics import mesh_alignment
 from mute_slam.metrics.reconstruction import reconstruction_metrics
 from mute_slam.metrics.trajectory_report import trajectory_report
 from mute_slam.trajectory_io import read_tum

@@ -21,6 +21,7 @@ from mute_slam.runtime import ieee_denormals
 MAX_DISTANCE = 0.1  # metres: the peers' correspondence threshold
 SAMPLES = 100_000  # surface points per mesh
 
+
 @dataclass
 class MeshAlignment:
     """The 4x4 transform taking the prediction onto the ground truth, and how well it fits."""
@@ -45,24 +46,28 @@ def icp(source: np.ndarray, target: np.ndarray, max_distance: float = MAX_DISTAN
 
     with ieee_denormals():  # cKDTree crashes under mute-slam's flush-to-zero
         tree = cKDTree(target)
+
+        def pairs(transform: np.ndarray):
+            moved = source @ transform[:3, :3].T + transform[:3, 3]
+            return moved, *tree.query(moved, distance_upper_bound=max_distance, workers=-1)
+
         transform, previous, done = np.eye(4), np.inf, 0
         for done in range(1, iterations + 1):
-            moved = source @ transform[:3, :3].T + transform[:3, 3]
-            distance, nearest = tree.query(moved, distance_upper_bound=max_distance, workers=-1)
+            moved, distance, nearest = pairs(transform)
             inliers = np.isfinite(distance)
             if inliers.sum() < 3:
                 raise ValueError(f"ICP: fewer than 3 points of the prediction lie within {max_distance} m of the "
                                  "ground truth; the meshes do not overlap")
             rmse = float(np.sqrt((distance[inliers] ** 2).mean()))
             if abs(previous - rmse) <= tolerance * rmse:
-                break
+                break  # ``distance`` is already that of the final transform
             previous = rmse
             rotation, translation, _ = align_trajectories(moved[inliers], target[nearest[inliers]])
             step = np.eye(4)
             step[:3, :3], step[:3, 3] = rotation, translation
             transform = step @ transform
-        distance = tree.query(source @ transform[:3, :3].T + transform[:3, 3], distance_upper_bound=max_distance,
-                              workers=-1)[0]
+        else:
+            distance = pairs(transform)[1]
     inliers = np.isfinite(distance)
     return MeshAlignment(transform, done, float(inliers.mean()), float(np.sqrt((distance[inliers] ** 2).mean())))
 
