@@ -3,7 +3,8 @@
 Each frame is tracked from the constant-velocity guess of the ground-truth poses (about 0.5 mm off on the
 room), the error of the tracked pose is recorded, and the ground-truth pose is used instead, so the map (and
 every later frame) is the same for every variant. This isolates what the tracker adds per frame; drift over a
-sequence is about this error accumulated. Mapping pose refinement and BA are off. Run:
+sequence is about this error accumulated, and its mean in the camera frame (x right, y down, z forward) is the
+bias that does accumulate. Mapping pose refinement and BA are off. Run:
 ``OMP_NUM_THREADS=1 python benchmarks/tracking_oracle.py --frames 130``.
 """
 
@@ -22,10 +23,11 @@ from mute_slam.loops import BundleAdjustmentConfig, MappingConfig, TrackingConfi
 from mute_slam.loops.tracking_loop import TrackingLoop
 from mute_slam.system import MuteSLAM
 
-VARIANTS = {  # name: (lr_translation, lr_rotation, renderer options)
-    "reference rates 2e-3 / 1e-3": (2e-3, 1e-3, {}),
-    "large rates 1e-2 / 5e-3": (1e-2, 5e-3, {}),
-    "colour where weighted": (2e-3, 1e-3, {"color_min_weight": 1e-4}),  # the reference rates, colour where w >= 1e-4
+VARIANTS = {  # name: (lr_translation, lr_rotation, renderer options, system options)
+    "reference rates 2e-3 / 1e-3": (2e-3, 1e-3, {}, {}),
+    "large rates 1e-2 / 5e-3": (1e-2, 5e-3, {}, {}),
+    "colour where weighted": (2e-3, 1e-3, {"color_min_weight": 1e-4}, {}),  # the reference rates, colour at w >= 1e-4
+    "normal targets": (2e-3, 1e-3, {"color_min_weight": 1e-4}, {"normal_targets": True}),  # the same, and those
 }
 
 
@@ -34,29 +36,32 @@ class OracleTracking(TrackingLoop):
 
     def __init__(self, config: TrackingConfig) -> None:
         super().__init__(config)
-        self.errors: list[float] = []
+        self.errors: list[torch.Tensor] = []
 
     def on_run_end(self) -> TrackingResult:
         tracked = super().on_run_end()
         truth = self.frame.pose
-        self.errors.append(float((tracked.pose[:3, 3] - truth[:3, 3]).norm()))
+        self.errors.append(truth[:3, :3].T @ (tracked.pose[:3, 3] - truth[:3, 3]))
         tracked.pose = truth.clone()
         return tracked
 
 
-def run(data: SyntheticDataset, tracking: TrackingConfig, mapping_iters: int, renderer: dict) -> list[float]:
+def run(data: SyntheticDataset, tracking: TrackingConfig, mapping_iters: int, renderer: dict,
+        options: dict) -> torch.Tensor:
+    """(frames, 3) camera-frame errors of the tracked positions (m)."""
     torch.manual_seed(0)
     system = MuteSLAM(
         renderer=TSDFRenderer(n_stratified=32, n_surface=8, beta=25.0, **renderer),
         tracking=tracking,
         mapping=MappingConfig(every=5, iters=mapping_iters, rays=2000, first_iters=100, optimise_poses=False),
         bundle_adjustment=BundleAdjustmentConfig(enabled=False),
+        **options,
     )
     oracle = OracleTracking(tracking)
     system.slam_loop.tracking = oracle
     for index in range(len(data)):
         system.step(data[index])
-    return oracle.errors
+    return torch.stack(oracle.errors)
 
 
 def main() -> None:
@@ -70,12 +75,14 @@ def main() -> None:
                             max_frames=args.frames)
     print(f"room 320x240, noise {args.noise}, {args.frames} frames, tracking 10 x 1000 rays, mapping "
           f"{args.mapping_iters} x 2000 every 5 frames, threads {torch.get_num_threads()}")
-    print(f"{'variant':32s} {'mean cm':>8s} {'median cm':>10s} {'max cm':>7s}")
+    print(f"{'variant':32s} {'mean cm':>8s} {'median cm':>10s} {'max cm':>7s}  {'mean error x, y, z (mm)':>24s}")
     for name in args.variants:
-        lr_t, lr_r, renderer = VARIANTS[name]
-        errors = run(data, TrackingConfig(lr_translation=lr_t, lr_rotation=lr_r), args.mapping_iters, renderer)
-        cm = [100 * e for e in errors]
-        print(f"{name:32s} {statistics.mean(cm):8.2f} {statistics.median(cm):10.2f} {max(cm):7.2f}")
+        lr_t, lr_r, renderer, options = VARIANTS[name]
+        errors = run(data, TrackingConfig(lr_translation=lr_t, lr_rotation=lr_r), args.mapping_iters, renderer,
+                     options)
+        cm = (100 * errors.norm(dim=1)).tolist()
+        bias = ", ".join(f"{1000 * float(e):+.2f}" for e in errors.mean(dim=0))
+        print(f"{name:32s} {statistics.mean(cm):8.2f} {statistics.median(cm):10.2f} {max(cm):7.2f}  {bias:>24s}")
 
 
 if __name__ == "__main__":
