@@ -21,13 +21,13 @@ from mute_slam.data import SyntheticDataset
 from mute_slam.hooks import TrackingResult
 from mute_slam.loops import BundleAdjustmentConfig, MappingConfig, TrackingConfig
 from mute_slam.loops.tracking_loop import TrackingLoop
-from mute_slam.system import MuteSLAM
+from mute_slam.system import MuteSLAM, default_mapping_losses
 
 VARIANTS = {  # name: (lr_translation, lr_rotation, renderer options, system options)
     "reference rates 2e-3 / 1e-3": (2e-3, 1e-3, {}, {}),
     "large rates 1e-2 / 5e-3": (1e-2, 5e-3, {}, {}),
     "colour where weighted": (2e-3, 1e-3, {"color_min_weight": 1e-4}, {}),  # the reference rates, colour at w >= 1e-4
-    "normal targets": (2e-3, 1e-3, {"color_min_weight": 1e-4}, {"normal_targets": True}),  # the same, and those
+    "mapping's weights": (2e-3, 1e-3, {"color_min_weight": 1e-4}, {"tracking_losses": default_mapping_losses()}),
 }
 
 

@@ -42,6 +42,20 @@ model:
     # (acc / comp 2.64 / 2.22 -> 2.62 / 2.23 cm); 40 frames on 2 threads (frame_time.py) 0.80 -> 0.71 s/frame.
     init_args: {n_stratified: 32, n_surface: 8, truncation: 0.06, beta: 25.0, color_min_weight: 1.0e-4}
   tracking: {iters: 10, rays: 1000, n_stratified: 16}
+  # Tracking at mapping's weights (RGB 5, depth 0.1, free space 5, TSDF 200 / 10), not the reference code's tracking
+  # weights (depth 1, free space 10, TSDF tail 50): the pose asks of the field what mapping fitted it to. Room
+  # 200 frames, seeds 0-3, one thread per run (suites/tracking_weights.yaml): ATE 2.02 +- 0.32 -> 1.45 +- 0.42 cm,
+  # mesh accuracy / completion 2.71 / 2.24 -> 2.55 / 2.16 cm, Depth L1 6.33 -> 6.00 cm; with exact depth 1.82 ->
+  # 1.85 cm; on the apartment (one seed) 2.41 -> 2.73 cm, so configs/synthetic_apartment.yaml keeps the reference's.
+  tracking_losses:
+    - class_path: mute_slam.components.RGBLoss
+      init_args: {weight: 5.0}
+    - class_path: mute_slam.components.DepthLoss
+      init_args: {weight: 0.1}
+    - class_path: mute_slam.components.FreeSpaceLoss
+      init_args: {weight: 5.0}
+    - class_path: mute_slam.components.TSDFLoss
+      init_args: {mid_weight: 200.0, tail_weight: 10.0}
   mapping: {every: 5, iters: 20, rays: 2000, window: 20, first_iters: 100, lr_pose: 2.0e-4}
   bundle_adjustment: {enabled: true, every: 20, keyframes: 40, iters: 10, rays: 4000}
 submaps: {threshold: 0.25, expand: 1.5}

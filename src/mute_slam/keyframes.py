@@ -2,7 +2,7 @@
 
 Storing every keyframe image would not fit thousands of frames in memory (640x480 RGB-D is ~2 MB a frame);
 mapping and bundle adjustment only ever sample a few hundred rays per keyframe and iteration, so a fixed
-random subset of valid pixels per keyframe is kept (about 120 kB at 8192 pixels).
+random subset of valid pixels per keyframe is kept (about 90 kB at 8192 pixels).
 """
 
 from __future__ import annotations
@@ -12,7 +12,6 @@ from dataclasses import dataclass
 import torch
 
 from mute_slam.geometry import backproject
-from mute_slam.incidence import surface_incidence
 from mute_slam.structures import Camera, Frame
 
 
@@ -26,8 +25,6 @@ class Keyframe:
         rgb: (P, 3) uint8 colour.
         depth: (P,) float32 depth in metres (all > 0).
         camera: the frame's intrinsics.
-        incidence: (P,) float32 |n . r| of each pixel (:mod:`mute_slam.incidence`); None: 1 (a checkpoint from
-            before it was stored).
     """
 
     index: int
@@ -35,14 +32,11 @@ class Keyframe:
     rgb: torch.Tensor
     depth: torch.Tensor
     camera: Camera
-    incidence: torch.Tensor | None = None
 
     def sample(self, count: int, generator: torch.Generator | None = None):
-        """(uv (n, 2) long, rgb (n, 3) float, depth (n,), incidence (n,)) of ``count`` stored pixels drawn
-        with replacement."""
+        """(uv (n, 2) long, rgb (n, 3) float, depth (n,)) of ``count`` stored pixels drawn with replacement."""
         pick = torch.randint(0, self.uv.shape[0], (count,), generator=generator)
-        incidence = torch.ones(count, device=self.depth.device) if self.incidence is None else self.incidence[pick]
-        return self.uv[pick].long(), self.rgb[pick].float() / 255.0, self.depth[pick], incidence
+        return self.uv[pick].long(), self.rgb[pick].float() / 255.0, self.depth[pick]
 
     def points(self) -> torch.Tensor:
         """(P, 3) the stored pixels' points in the keyframe's camera frame (metres)."""
@@ -51,13 +45,12 @@ class Keyframe:
     def state(self) -> dict:
         c = self.camera
         return {"index": self.index, "uv": self.uv, "rgb": self.rgb, "depth": self.depth,
-                "camera": [c.width, c.height, c.fx, c.fy, c.cx, c.cy], "incidence": self.incidence}
+                "camera": [c.width, c.height, c.fx, c.fy, c.cx, c.cy]}
 
     @classmethod
     def from_state(cls, state: dict) -> Keyframe:
         w, h, fx, fy, cx, cy = state["camera"]
-        return cls(state["index"], state["uv"], state["rgb"], state["depth"], Camera(int(w), int(h), fx, fy, cx, cy),
-                   state.get("incidence"))
+        return cls(state["index"], state["uv"], state["rgb"], state["depth"], Camera(int(w), int(h), fx, fy, cx, cy))
 
 
 def valid_pixels(frame: Frame, border: int = 0) -> torch.Tensor:
@@ -99,8 +92,7 @@ class KeyframeStore:
         keep = torch.randperm(uv.shape[0], generator=generator)[:pixels]
         uv = uv[keep]
         rgb = (frame.rgb[uv[:, 1], uv[:, 0]] * 255 + 0.5).clamp(0, 255).to(torch.uint8)
-        keyframe = Keyframe(frame.index, uv.to(torch.int16), rgb, frame.depth[uv[:, 1], uv[:, 0]].clone(), frame.camera,
-                            surface_incidence(frame.depth, frame.camera, uv))
+        keyframe = Keyframe(frame.index, uv.to(torch.int16), rgb, frame.depth[uv[:, 1], uv[:, 0]].clone(), frame.camera)
         self.keyframes.append(keyframe)
         return keyframe
 

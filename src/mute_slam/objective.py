@@ -26,8 +26,7 @@ class Objective(nn.Module):
     whose rendered depth misses the measured one by that many times the median miss are left out too (the
     reference tracker's rule, 20x): rays into space the map has not learned yet, or onto moving or badly
     measured surfaces, would otherwise drag the pose. Without a term that reads colour (depth-only tracking),
-    colour is not rendered at all. With ``normal_targets``, the TSDF and free-space targets are distances from
-    the measured surface's tangent plane, not depth gaps along the ray (:mod:`mute_slam.incidence`).
+    colour is not rendered at all.
 
     Args:
         losses: the weighted terms (:mod:`mute_slam.components.losses`).
@@ -36,25 +35,20 @@ class Objective(nn.Module):
             TSDF band does to its far end (the depth plus the truncation: every sample the TSDF loss targets),
             ``far`` those whose far bound does. Tracking uses ``far``; mapping and BA ``mapping.ray_end`` (measured:
             docs/measurements.md, "The ray filter").
-        normal_targets: scale each ray's depth gaps by the ``incidence`` the caller passes.
     """
 
-    def __init__(self, losses: list[Loss], outlier_factor: float = 0.0, ray_end: str = "far",
-                 normal_targets: bool = False) -> None:
+    def __init__(self, losses: list[Loss], outlier_factor: float = 0.0, ray_end: str = "far") -> None:
         super().__init__()
         if outlier_factor < 0:
             raise DataError(f"outlier_factor must be >= 0, got {outlier_factor}")
         if ray_end not in RAY_ENDS:
             raise DataError(f"ray_end must be one of {', '.join(RAY_ENDS)}, got {ray_end!r}")
         self.losses = nn.ModuleList(losses)
-        self.outlier_factor, self.ray_end, self.normal_targets = outlier_factor, ray_end, normal_targets
+        self.outlier_factor, self.ray_end = outlier_factor, ray_end
         self.reads_color = any(getattr(loss, "reads_color", True) for loss in losses)
 
     def forward(self, scene: Scene, origins: torch.Tensor, directions: torch.Tensor, rgb: torch.Tensor,
-                depth: torch.Tensor, incidence: torch.Tensor | None = None) -> torch.Tensor | None:
-        """``incidence``: (R,) per ray, read with ``normal_targets`` (which needs it)."""
-        if self.normal_targets and incidence is None:
-            raise ValueError("an objective with normal targets needs the rays' incidence")
+                depth: torch.Tensor) -> torch.Tensor | None:
         reach = depth
         if self.ray_end == "far":
             reach = depth * scene.renderer.far_factor
@@ -65,8 +59,6 @@ class Objective(nn.Module):
             return None
         origins, directions, rgb, depth = origins[keep], directions[keep], rgb[keep], depth[keep]
         output = scene.render(origins, directions, depth, color=self.reads_color)
-        if self.normal_targets:
-            output.incidence = incidence[keep]
         if self.outlier_factor > 0:
             miss = (output.depth.detach() - depth).abs()
             inlier = miss < self.outlier_factor * miss.median()

@@ -24,8 +24,6 @@ class RenderOutput:
         z: (R, N) sample depths in metres, sorted along each ray.
         tsdf: (R, N) truncated SDF at the samples, in units of ``truncation`` (in [-1, 1]).
         truncation: the TSDF truncation distance delta in metres.
-        incidence: (R,) distance from the measured surface per unit of depth gap along each ray
-            (:mod:`mute_slam.incidence`), set by an objective with normal targets; None: the gap itself.
     """
 
     rgb: torch.Tensor
@@ -34,7 +32,6 @@ class RenderOutput:
     z: torch.Tensor
     tsdf: torch.Tensor
     truncation: float
-    incidence: torch.Tensor | None = None
 
     def __post_init__(self) -> None:
         rays, samples = self.z.shape
@@ -50,13 +47,7 @@ class RenderOutput:
     def select(self, keep: torch.Tensor) -> RenderOutput:
         """The rays where ``keep`` (R,) is True."""
         return RenderOutput(self.rgb[keep], self.depth[keep], self.weights[keep], self.z[keep], self.tsdf[keep],
-                            self.truncation, None if self.incidence is None else self.incidence[keep])
-
-    def surface_gap(self, depth: torch.Tensor) -> torch.Tensor:
-        """(R, N) how far (m) each sample lies in front of the measured surface at depths ``depth`` (R,): the
-        TSDF losses' target. The depth gap d - z, times the incidence where it is set."""
-        gap = depth[:, None] - self.z
-        return gap if self.incidence is None else gap * self.incidence[:, None]
+                            self.truncation)
 
 
 @dataclass(frozen=True)

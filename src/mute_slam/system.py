@@ -58,9 +58,6 @@ class MuteSLAM(L.LightningModule):
             moves the sub-maps rigidly with their anchor keyframes.
         submaps: the sub-map allocation policy (the CLI's ``submaps:`` section).
         keyframes: the keyframing policy (the CLI's ``keyframes:`` section).
-        normal_targets: TSDF and free-space targets in tracking, mapping and BA are distances from the measured
-            surface's tangent plane (normals from the depth image), not depth gaps along the ray: every view
-            of a surface then asks the field for the same values (:mod:`mute_slam.incidence`).
         seed: seed of the ray sampling.
     """
 
@@ -80,7 +77,6 @@ class MuteSLAM(L.LightningModule):
         loop_closure: LoopClosureConfig = LoopClosureConfig(),
         submaps: SubmapAllocation | None = None,
         keyframes: Keyframing | None = None,
-        normal_targets: bool = False,
         seed: int = 0,
     ) -> None:
         super().__init__()
@@ -89,10 +85,8 @@ class MuteSLAM(L.LightningModule):
         self.scene.multimap.sparse_grad = mapping.sparse_tables
         self.scene.check_stratified_samples(tracking.n_stratified, "tracking.n_stratified")
         self.scene.check_stratified_samples(mapping.n_stratified, "mapping.n_stratified")
-        self.tracking_objective = Objective(tracking_losses or default_tracking_losses(), tracking.outlier_factor,
-                                            normal_targets=normal_targets)
-        self.mapping_objective = Objective(mapping_losses or default_mapping_losses(), ray_end=mapping.ray_end,
-                                           normal_targets=normal_targets)
+        self.tracking_objective = Objective(tracking_losses or default_tracking_losses(), tracking.outlier_factor)
+        self.mapping_objective = Objective(mapping_losses or default_mapping_losses(), ray_end=mapping.ray_end)
         self.state = SLAMState(self.scene, generator=torch.Generator().manual_seed(seed),
                                tracking_generator=torch.Generator().manual_seed(seed + 1))
         self.map_optimiser = MapOptimiser(self.scene, mapping.lr_decoder, mapping.lr_tables)

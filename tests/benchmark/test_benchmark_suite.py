@@ -55,6 +55,8 @@ def test_key_follows_what_the_run_reads(tmp_path):
     assert load_suite(_suite(tmp_path, text), threads=2).runs[0].key != key
     run = load_suite(_suite(tmp_path, text)).runs[0]
     assert run.args == ["--model.tracking.rays=10"] and run.seed == 3
+    rows = load_suite(_suite(tmp_path, text + "  - {name: c, seeds: [0, 1]}\n")).runs  # a row's own seeds
+    assert [(r.row, r.seed) for r in rows] == [("a", 3), ("c", 0), ("c", 1)]
     aligned = load_suite(_suite(tmp_path, "eval: {align: icp, no_cull: true}\n" + text)).runs[0]
     assert aligned.key != key and eval_argv(aligned, Path("r")) == ["eval", "r", "--align", "icp", "--no-cull"]
 
@@ -65,6 +67,7 @@ def test_key_follows_what_the_run_reads(tmp_path):
     ("rows: [{name: a, config: nothere.yaml}]\n", "not found"),
     ("rows: [{name: a, configs: [x]}]\n", "unknown config(s) ['x']"),
     ("seeds: 1\nrows: [{name: a}]\n", "'seeds' must be a list"),
+    ("rows: [{name: a, seeds: [x]}]\n", "row 'a''s 'seeds' must be a list"),
     ("rows: [{name: a}, {name: a}]\n", "two rows are named 'a'"),
     ("rows: [{name: a, args: {x: 1}, cores: 2}]\n", "unknown key(s) cores in row 'a'"),
 ])

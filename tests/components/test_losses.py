@@ -61,18 +61,3 @@ def test_empty_sets_give_zero_not_nan():
     out.z = torch.full_like(out.z, 5.0)  # every sample far behind the surface
     assert float(TSDFLoss()(out, RGB, DEPTH)) == 0.0
     assert float(FreeSpaceLoss(region="front")(out, RGB, DEPTH)) == 0.0
-
-
-def test_normal_targets_scale_the_gap_and_move_samples_between_sets():
-    # Ray 0 seen at incidence 0.4: z=0.5 is 0.2 in front (free space still), z=0.97 0.012 (mid), z=1.08 -0.032
-    # (mid now, tail before), z=1.5 behind. Ray 1 at incidence 1 is unchanged.
-    out = _output()
-    out.incidence = torch.tensor([0.4, 1.0])
-    mid = ((0.02 - 0.012) ** 2 + (-0.05 - (-0.032)) ** 2) / 2 + (-0.01 - (-0.02)) ** 2
-    tail = (0.06 - 0.05) ** 2
-    value = TSDFLoss(mid_weight=200.0, tail_weight=10.0)(out, RGB, DEPTH)
-    assert float(value) == pytest.approx(200 * mid / 2 + 10 * tail, rel=1e-5)
-    # At incidence 0.15 the sample 0.5 in front of ray 0's surface is only 0.075 from it: no longer free space.
-    out.incidence = torch.tensor([0.15, 1.0])
-    assert float(FreeSpaceLoss(weight=1.0)(out, RGB, DEPTH)) == 0.0
-    assert out.select(torch.tensor([False, True])).incidence.tolist() == [1.0]

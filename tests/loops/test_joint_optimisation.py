@@ -35,10 +35,9 @@ class PerPoseLoop(JointOptimisationLoop):
     def advance(self) -> None:
         rays = [source.sample(self.rays // len(self.window), self.state.generator) for source in self.window]
         origins, directions = zip(*(pixel_rays(uv, source.camera, pose)
-                                    for (uv, *_), source, pose in zip(rays, self.window, self._window_poses())))
+                                    for (uv, _, _), source, pose in zip(rays, self.window, self._window_poses())))
         loss = self.objective(self.state.scene, torch.cat(origins), torch.cat(directions),
-                              torch.cat([r[1] for r in rays]), torch.cat([r[2] for r in rays]),
-                              torch.cat([r[3] for r in rays]))
+                              torch.cat([r[1] for r in rays]), torch.cat([r[2] for r in rays]))
         self.losses.append(float(loss.detach()))
         self.optimiser.zero_grad()
         self.pose_optimizer.zero_grad(set_to_none=True)

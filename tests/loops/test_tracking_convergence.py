@@ -11,10 +11,9 @@ import torch
 
 from conftest import renderer_per_phase, use_field
 
-from mute_slam.components import TSDFLoss, TSDFRenderer
+from mute_slam.components import TSDFRenderer
 from mute_slam.errors import DataError
 from mute_slam.geometry import pixel_rays
-from mute_slam.incidence import surface_incidence
 from mute_slam.data import SyntheticDataset
 from mute_slam.loops.config import BundleAdjustmentConfig, MappingConfig, TrackingConfig
 from mute_slam.loops.tracking_loop import TrackingLoop
@@ -59,8 +58,7 @@ def track(config: TrackingConfig, offset: torch.Tensor, no_velocity: bool = Fals
     return track_result(config, offset, no_velocity)[0]
 
 
-def track_result(config: TrackingConfig, offset: torch.Tensor, no_velocity: bool = False,
-                 normal_targets: bool = False) -> tuple[float, int]:
+def track_result(config: TrackingConfig, offset: torch.Tensor, no_velocity: bool = False) -> tuple[float, int]:
     """(translation error in metres, iterations run)."""
     scene = MuteSLAM(renderer=TSDFRenderer(beta=25.0, learnable_beta=False)).scene
     use_field(scene, corner_field)
@@ -70,7 +68,7 @@ def track_result(config: TrackingConfig, offset: torch.Tensor, no_velocity: bool
     guess = truth.clone()
     guess[:3, 3] += offset
     loop = TrackingLoop(config)
-    objective = Objective(default_tracking_losses(), config.outlier_factor, normal_targets=normal_targets)
+    objective = Objective(default_tracking_losses(), config.outlier_factor)
     loop.setup(scene, objective, render_frame(truth), guess, torch.Generator(), no_velocity=no_velocity)
     result = loop.run()
     return float((result.pose[:3, 3] - truth[:3, 3]).norm()), result.iterations
@@ -86,38 +84,6 @@ def test_tracker_keeps_a_good_guess_and_closes_in_on_a_missed_one():
     assert settled < 0.5 * offset.norm(), settled
     # A tracker that does not move (no iterations) keeps the whole miss.
     assert abs(track(TrackingConfig(**FULL, iters=0), offset) - offset.norm()) < 1e-6
-
-
-def test_normal_targets_match_the_exact_sdf_where_depth_gaps_do_not():
-    # The corner's field is the exact SDF. From the true pose the depth gap along a ray overstates a sample's
-    # distance from a surface seen at an angle; scaled by the incidence from the depth image it is the SDF.
-    scene = MuteSLAM(renderer=TSDFRenderer(beta=25.0, learnable_beta=False)).scene
-    use_field(scene, corner_field)
-    scene.multimap.add_submap(torch.tensor([[-3.0, -3.0, -1.0], [1.5, 1.5, 3.0]]))
-    truth = torch.eye(4)
-    truth[:3, :3] = torch.tensor([[0.8, 0.0, 0.6], [0.0, 1.0, 0.0], [-0.6, 0.0, 0.8]])  # yawed: walls at an angle
-    truth[:3, 3] = torch.tensor([-0.2, -0.1, 0.3])
-    frame = render_frame(truth)
-    uv = torch.stack(torch.meshgrid(torch.arange(8, 72, 3), torch.arange(8, 52, 3), indexing="xy"), -1).reshape(-1, 2)
-    origins, directions = pixel_rays(uv, frame.camera, truth)
-    depth = frame.depth[uv[:, 1], uv[:, 0]]
-    losses = []
-    for normal_targets in (False, True):
-        objective = Objective([TSDFLoss(200.0, 50.0)], normal_targets=normal_targets)
-        with scene.deterministic_rendering():
-            losses.append(float(objective(scene, origins, directions, frame.rgb[uv[:, 1], uv[:, 0]], depth,
-                                          surface_incidence(frame.depth, frame.camera, uv))))
-    assert losses[1] < 0.25 * losses[0], losses  # measured 0.15x: the corner's edges and the image border remain
-    # And the tracker closes a miss with them as it does with the gaps.
-    offset = torch.tensor([0.004, -0.003, 0.003])
-    assert track(TrackingConfig(**FULL), offset) < 0.5 * offset.norm()
-    assert track_result(TrackingConfig(**FULL), offset, normal_targets=True)[0] < 0.5 * offset.norm()
-
-
-def test_an_objective_with_normal_targets_needs_the_incidence():
-    with pytest.raises(ValueError, match="incidence"):
-        Objective([TSDFLoss()], normal_targets=True)(None, torch.zeros(1, 3), torch.ones(1, 3), torch.zeros(1, 3),
-                                                     torch.ones(1))
 
 
 def test_first_tracked_frame_runs_long_enough_to_cover_a_whole_frame_of_motion():

@@ -18,7 +18,7 @@ from mute_slam.errors import DataError
 from mute_slam.run_config import read_yaml
 
 SUITE_KEYS = {"name", "description", "threads", "seeds", "data_dir", "eval", "configs", "rows"}
-ROW_KEYS = {"name", "config", "root", "args", "configs"}
+ROW_KEYS = {"name", "config", "root", "args", "configs", "seeds"}
 CONFIG_KEYS = {"name", "config", "args"}
 EVAL_KEYS = {"samples", "depth_views", "cull_every", "no_cull", "align"}
 
@@ -99,9 +99,7 @@ def load_suite(path: str | Path, data_dir: str | Path | None = None, threads: in
     _check_keys(suite, SUITE_KEYS, path, "the suite")
     _check_keys(suite.get("eval") or {}, EVAL_KEYS, path, "eval")
     threads = int(threads or suite.get("threads") or 1)
-    seeds = suite.get("seeds", [0])
-    if not isinstance(seeds, list) or not seeds or not all(isinstance(s, int) for s in seeds):
-        raise DataError(f"{path}: 'seeds' must be a list of integers, got {seeds!r}")
+    seeds = _seeds(suite.get("seeds", [0]), path, "'seeds'")
     data_dir = Path(data_dir or suite.get("data_dir") or "data")
     configs = [_entry(c, CONFIG_KEYS, path, "config") for c in suite.get("configs") or [{"name": "MUTE-SLAM"}]]
     by_name = {c["name"]: c for c in configs}
@@ -122,10 +120,16 @@ def load_suite(path: str | Path, data_dir: str | Path | None = None, threads: in
         for config in _row_configs(row, by_name, path):
             files = _read_configs(row, path) + _read_configs(config, path)
             args = _overrides(row.get("args")) + _overrides(config.get("args"))
-            for seed in seeds:
+            for seed in _seeds(row["seeds"], path, f"row {row['name']!r}'s 'seeds'") if "seeds" in row else seeds:
                 runs.append(RunSpec(row["name"], config["name"], seed, threads, files, args, root,
                                     dict(suite.get("eval") or {})))
     return Suite(str(suite.get("name") or path.stem), path, runs, str(suite.get("description") or ""), missing)
+
+
+def _seeds(seeds, path: Path, what: str) -> list[int]:
+    if not isinstance(seeds, list) or not seeds or not all(isinstance(s, int) for s in seeds):
+        raise DataError(f"{path}: {what} must be a list of integers, got {seeds!r}")
+    return seeds
 
 
 def _check_keys(entry: dict, allowed: set[str], path: Path, what: str) -> None:

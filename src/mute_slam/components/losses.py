@@ -58,8 +58,7 @@ class DepthLoss(Loss):
 
 
 class FreeSpaceLoss(Loss):
-    """L_fs: samples farther than delta in front of the surface should have TSDF 1 (how far: the render
-    output's :meth:`~mute_slam.structures.RenderOutput.surface_gap`).
+    """L_fs: samples farther than delta from the surface should have TSDF 1.
 
     Args:
         weight: lambda_fs.
@@ -76,16 +75,15 @@ class FreeSpaceLoss(Loss):
         self.weight, self.region = weight, region
 
     def forward(self, output: RenderOutput, rgb: torch.Tensor, depth: torch.Tensor) -> torch.Tensor:
-        gap = output.surface_gap(depth)
-        mask = gap > output.truncation
+        gap = output.z - depth[:, None]
+        mask = gap < -output.truncation
         if self.region == "both":
-            mask = mask | (gap < -output.truncation)
+            mask = mask | (gap > output.truncation)
         return self.weight * _per_ray_mean((output.tsdf - 1) ** 2, mask)
 
 
 class TSDFLoss(Loss):
-    """L_tsdf = L_mid + L_tail: near the surface, s * delta should equal the gap to it, d - z (times the
-    incidence with normal targets: :meth:`~mute_slam.structures.RenderOutput.surface_gap`).
+    """L_tsdf = L_mid + L_tail: near the surface, s * delta should equal d - z.
 
     Samples within ``mid_band * delta`` of the surface weigh ``mid_weight``, the rest of the band
     (up to delta) ``tail_weight``. The residual is measured in metres.
@@ -106,8 +104,8 @@ class TSDFLoss(Loss):
 
     def forward(self, output: RenderOutput, rgb: torch.Tensor, depth: torch.Tensor) -> torch.Tensor:
         delta = output.truncation
-        gap = output.surface_gap(depth)
-        residual = (output.tsdf * delta - gap) ** 2
-        mid = gap.abs() <= self.mid_band * delta
-        tail = (gap.abs() <= delta) & ~mid
+        gap = (depth[:, None] - output.z).abs()
+        residual = (output.tsdf * delta - (depth[:, None] - output.z)) ** 2
+        mid = gap <= self.mid_band * delta
+        tail = (gap <= delta) & ~mid
         return self.mid_weight * _per_ray_mean(residual, mid) + self.tail_weight * _per_ray_mean(residual, tail)

@@ -7,7 +7,6 @@ import torch
 
 from mute_slam.geometry import camera_directions, params_to_pose, pose_to_params, world_rays
 from mute_slam.hooks import PhaseResult
-from mute_slam.incidence import surface_incidence
 from mute_slam.keyframes import Keyframe, valid_pixels
 from mute_slam.loops.base import Loop
 from mute_slam.map.optimiser import MapOptimiser
@@ -26,9 +25,7 @@ class FramePixels:
 
     def sample(self, count: int, generator: torch.Generator | None = None):
         uv = self.uv[torch.randint(0, self.uv.shape[0], (count,), generator=generator)]
-        frame = self.frame
-        return (uv, frame.rgb[uv[:, 1], uv[:, 0]], frame.depth[uv[:, 1], uv[:, 0]],
-                surface_incidence(frame.depth, frame.camera, uv))
+        return uv, self.frame.rgb[uv[:, 1], uv[:, 0]], self.frame.depth[uv[:, 1], uv[:, 0]]
 
 
 class JointOptimisationLoop(Loop):
@@ -84,19 +81,17 @@ class JointOptimisationLoop(Loop):
         if self.last_share is not None and len(self.window) > 1:
             last = int(self.rays * self.last_share)
             counts = [max(1, (self.rays - last) // (len(self.window) - 1))] * (len(self.window) - 1) + [last]
-        local, rgbs, depths, incidences = [], [], [], []
+        local, rgbs, depths = [], [], []
         for k, source in enumerate(self.window):
-            uv, rgb, depth, incidence = source.sample(counts[k], self.state.generator)
+            uv, rgb, depth = source.sample(counts[k], self.state.generator)
             local.append(camera_directions(uv, source.camera)), rgbs.append(rgb), depths.append(depth)
-            incidences.append(incidence)
         device = self.poses.device
         source_of_ray = torch.repeat_interleave(torch.arange(len(self.window), device=device),
                                                 torch.tensor(counts, device=device))
         origins, directions = world_rays(torch.cat(local), self._window_poses()[source_of_ray])
         scene = self.state.scene
         with scene.stratified_samples(self.n_stratified), scene.color_everywhere(self.color_everywhere):
-            loss = self.objective(scene, origins, directions, torch.cat(rgbs), torch.cat(depths),
-                                  torch.cat(incidences))
+            loss = self.objective(scene, origins, directions, torch.cat(rgbs), torch.cat(depths))
         if loss is None:
             return
         self.losses.append(float(loss.detach()))

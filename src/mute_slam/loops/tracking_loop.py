@@ -6,7 +6,6 @@ import torch
 
 from mute_slam.geometry import params_to_pose, pixel_rays, pose_to_params
 from mute_slam.hooks import TrackingResult
-from mute_slam.incidence import surface_incidence
 from mute_slam.keyframes import valid_pixels
 from mute_slam.loops.base import Loop
 from mute_slam.loops.config import TrackingConfig
@@ -66,15 +65,14 @@ class TrackingLoop(Loop):
         # strata centres, no jitter) every iteration, losses are comparable and the best pose is meaningful.
         pick = torch.randint(0, pixels.shape[0], (self.config.rays,), generator=self.generator)
         self.uv = pixels[pick]
-        frame = self.frame
-        self.rgb, self.depth = frame.rgb[self.uv[:, 1], self.uv[:, 0]], frame.depth[self.uv[:, 1], self.uv[:, 0]]
-        self.incidence = surface_incidence(frame.depth, frame.camera, self.uv)
 
     def advance(self) -> None:
+        frame, uv = self.frame, self.uv
         pose = params_to_pose(self.q, self.t)
-        origins, directions = pixel_rays(self.uv, self.frame.camera, pose)
+        origins, directions = pixel_rays(uv, frame.camera, pose)
+        rgb, depth = frame.rgb[uv[:, 1], uv[:, 0]], frame.depth[uv[:, 1], uv[:, 0]]
         with self.scene.deterministic_rendering(), self.scene.stratified_samples(self.config.n_stratified):
-            loss = self.objective(self.scene, origins, directions, self.rgb, self.depth, self.incidence)
+            loss = self.objective(self.scene, origins, directions, rgb, depth)
         if loss is None:
             return
         value = float(loss.detach())
