@@ -40,6 +40,18 @@ model:
     # rendered-depth bias (measured on the synthetic room) that tracking inherits.
     init_args: {n_stratified: 32, n_surface: 8, truncation: 0.06, beta: 25.0}
   tracking: {iters: 10, rays: 1000, n_stratified: 16}
+  # Tracking at mapping's weights, as configs/synthetic.yaml (its comment has the room's figures): on this path,
+  # one thread, seed 0 (suites/tracking_weights.yaml), ATE 4.37 -> 2.81 cm, mesh accuracy / completion 3.30 / 3.41
+  # -> 3.11 / 3.07 cm (the reference weights' run closed its loop, this one none).
+  tracking_losses:
+    - class_path: mute_slam.components.RGBLoss
+      init_args: {weight: 5.0}
+    - class_path: mute_slam.components.DepthLoss
+      init_args: {weight: 0.1}
+    - class_path: mute_slam.components.FreeSpaceLoss
+      init_args: {weight: 5.0}
+    - class_path: mute_slam.components.TSDFLoss
+      init_args: {mid_weight: 200.0, tail_weight: 10.0}
   mapping: {every: 5, iters: 20, rays: 2000, window: 20, first_iters: 100, lr_pose: 2.0e-4}
   bundle_adjustment: {enabled: true, every: 20, keyframes: 40, iters: 10, rays: 4000}
 submaps: {threshold: 0.25, expand: 1.5}

@@ -67,7 +67,7 @@ def test_key_follows_what_the_run_reads(tmp_path):
     ("rows: [{name: a, config: nothere.yaml}]\n", "not found"),
     ("rows: [{name: a, configs: [x]}]\n", "unknown config(s) ['x']"),
     ("seeds: 1\nrows: [{name: a}]\n", "'seeds' must be a list"),
-    ("rows: [{name: a, seeds: [x]}]\n", "row 'a''s 'seeds' must be a list"),
+    ("rows: [{name: a, seeds: [x]}]\n", "row 'a': 'seeds' must be a list"),
     ("rows: [{name: a}, {name: a}]\n", "two rows are named 'a'"),
     ("rows: [{name: a, args: {x: 1}, cores: 2}]\n", "unknown key(s) cores in row 'a'"),
 ])

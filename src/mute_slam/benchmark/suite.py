@@ -111,6 +111,7 @@ def load_suite(path: str | Path, data_dir: str | Path | None = None, threads: in
         if row["name"] in rows:
             raise DataError(f"{path}: two rows are named {row['name']!r}")
         rows.add(row["name"])
+        row_seeds = _seeds(row["seeds"], path, f"row {row['name']!r}: 'seeds'") if "seeds" in row else seeds
         root = None
         if row.get("root") is not None:
             root = Path(row["root"]).expanduser()
@@ -120,7 +121,7 @@ def load_suite(path: str | Path, data_dir: str | Path | None = None, threads: in
         for config in _row_configs(row, by_name, path):
             files = _read_configs(row, path) + _read_configs(config, path)
             args = _overrides(row.get("args")) + _overrides(config.get("args"))
-            for seed in _seeds(row["seeds"], path, f"row {row['name']!r}'s 'seeds'") if "seeds" in row else seeds:
+            for seed in row_seeds:
                 runs.append(RunSpec(row["name"], config["name"], seed, threads, files, args, root,
                                     dict(suite.get("eval") or {})))
     return Suite(str(suite.get("name") or path.stem), path, runs, str(suite.get("description") or ""), missing)
