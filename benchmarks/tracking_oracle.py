@@ -16,18 +16,29 @@ import statistics
 import torch
 
 import mute_slam  # noqa: F401 - CPU set-up
-from mute_slam.components import TSDFRenderer
+from mute_slam.components import FreeSpaceLoss, TSDFRenderer
 from mute_slam.data import SyntheticDataset
 from mute_slam.hooks import TrackingResult
 from mute_slam.loops import BundleAdjustmentConfig, MappingConfig, TrackingConfig
 from mute_slam.loops.tracking_loop import TrackingLoop
-from mute_slam.system import MuteSLAM, default_mapping_losses
+from mute_slam.system import MuteSLAM, default_mapping_losses, default_tracking_losses
+
+def _margin(margin: float, losses=default_mapping_losses) -> list:
+    """Tracking's losses (mapping's weights by default), with the free-space set starting ``margin`` truncations
+    in front of the measured depth."""
+    return [FreeSpaceLoss(loss.weight, margin=margin) if isinstance(loss, FreeSpaceLoss) else loss
+            for loss in losses()]
+
 
 VARIANTS = {  # name: (lr_translation, lr_rotation, renderer options, system options)
     "reference rates 2e-3 / 1e-3": (2e-3, 1e-3, {}, {}),
     "large rates 1e-2 / 5e-3": (1e-2, 5e-3, {}, {}),
     "colour where weighted": (2e-3, 1e-3, {"color_min_weight": 1e-4}, {}),  # the reference rates, colour at w >= 1e-4
     "mapping's weights": (2e-3, 1e-3, {"color_min_weight": 1e-4}, {"tracking_losses": default_mapping_losses()}),
+    "free space from 1.5 delta": (2e-3, 1e-3, {"color_min_weight": 1e-4}, {"tracking_losses": _margin(1.5)}),
+    "free space from 2 delta": (2e-3, 1e-3, {"color_min_weight": 1e-4}, {"tracking_losses": _margin(2.0)}),
+    "reference, free space from 2 delta": (2e-3, 1e-3, {"color_min_weight": 1e-4},
+                                           {"tracking_losses": _margin(2.0, default_tracking_losses)}),
 }
 
 

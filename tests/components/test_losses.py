@@ -6,6 +6,7 @@ import pytest
 import torch
 
 from mute_slam.components import DepthLoss, FreeSpaceLoss, RGBLoss, TSDFLoss
+from mute_slam.errors import DataError
 from mute_slam.structures import RenderOutput
 
 DELTA = 0.1
@@ -45,6 +46,16 @@ def test_free_space_loss_both_sides_and_front_only():
     front = ((0.8 - 1) ** 2 + 0.0) / 2
     assert float(FreeSpaceLoss(weight=1.0, region="both")(_output(), RGB, DEPTH)) == pytest.approx(both)
     assert float(FreeSpaceLoss(weight=1.0, region="front")(_output(), RGB, DEPTH)) == pytest.approx(front)
+
+
+def test_free_space_margin_moves_the_start_of_the_set():
+    # margin 4: the set starts 0.4 from the measured depth, so ray 1's z=2.3 (0.3 behind) leaves it on the far side.
+    both = ((0.8 - 1) ** 2 + (-1 - 1) ** 2) / 2 / 2 + (1 - 1) ** 2 / 2
+    assert float(FreeSpaceLoss(weight=1.0, region="both", margin=4.0)(_output(), RGB, DEPTH)) == pytest.approx(both)
+    # margin 6: ray 0's z=0.5 (0.5 in front) leaves too; ray 1's z=1.0 is at TSDF 1 already.
+    assert float(FreeSpaceLoss(weight=1.0, margin=6.0)(_output(), RGB, DEPTH)) == 0.0
+    with pytest.raises(DataError, match="margin"):
+        FreeSpaceLoss(margin=0.5)
 
 
 def test_tsdf_loss_mid_and_tail():

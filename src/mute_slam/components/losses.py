@@ -64,21 +64,27 @@ class FreeSpaceLoss(Loss):
         weight: lambda_fs.
         region: ``both`` sides of the band as the paper writes (|z - d| > delta), or only ``front``
             (z < d - delta) as the reference code does.
+        margin: the set starts ``margin * delta`` from the measured depth (paper: 1). Along a ray at angle theta
+            to a surface's normal a sample that far is only ``margin * delta * cos(theta)`` from the surface, where
+            views more face-on trained the field below 1; the term then only ever pushes a pose away from surfaces.
     """
 
     reads_color = False
 
-    def __init__(self, weight: float = 5.0, region: Literal["both", "front"] = "front") -> None:
+    def __init__(self, weight: float = 5.0, region: Literal["both", "front"] = "front", margin: float = 1.0) -> None:
         super().__init__()
         if region not in ("both", "front"):
             raise DataError(f"free-space region must be 'both' or 'front', got {region!r}")
-        self.weight, self.region = weight, region
+        if margin < 1:
+            raise DataError(f"free-space margin must be at least 1 (in units of the truncation), got {margin}")
+        self.weight, self.region, self.margin = weight, region, float(margin)
 
     def forward(self, output: RenderOutput, rgb: torch.Tensor, depth: torch.Tensor) -> torch.Tensor:
         gap = output.z - depth[:, None]
-        mask = gap < -output.truncation
+        start = self.margin * output.truncation
+        mask = gap < -start
         if self.region == "both":
-            mask = mask | (gap > output.truncation)
+            mask = mask | (gap > start)
         return self.weight * _per_ray_mean((output.tsdf - 1) ** 2, mask)
 
 
