@@ -1,6 +1,6 @@
 # The real samples' tracking terms at the reference code's weights (as shipped) against mapping's proportions, and
 # on 7-Scenes the free-space set from 2 truncations in front; one thread per run, two at a time (TUM about 3
-# minutes a run, 7-Scenes about 10).
+# minutes a run, 7-Scenes about 5-10).
 #   mute-slam benchmark suites/real_tracking_weights.yaml --out bench/real_tracking_weights
 name: real_tracking_weights
 description: >-
@@ -25,4 +25,3 @@ rows:
     config: ../configs/7scenes.yaml
     root: ../../shared/data/7scenes_redkitchen_600_999
     configs: [as shipped, "mapping's weights (depth, free space, TSDF)", free space from 2 truncations]
-    seeds: [0, 1]

@@ -8,7 +8,8 @@ from mute_slam.data import SyntheticDataModule
 from mute_slam.geometry import params_to_pose, pixel_rays, pose_to_params
 from mute_slam.keyframing import Keyframing
 from mute_slam.loops import BundleAdjustmentConfig, MappingConfig, TrackingConfig
-from mute_slam.loops.joint_optimisation import JointOptimisationLoop
+from mute_slam.loops.joint_optimisation import FramePixels, JointOptimisationLoop
+from mute_slam.loops.mapping_loop import MappingLoop
 from mute_slam.map.allocation import SubmapAllocation
 from mute_slam.runtime import make_adam
 from mute_slam.system import MuteSLAM
@@ -94,3 +95,27 @@ def test_batched_window_poses_step_as_one_pair_per_pose():
     assert torch.equal(after[0], before[0])  # the first window pose anchors the gauge
     moved = [float((a - b).abs().max()) for a, b in zip(after[1:], before[1:])]
     assert min(moved) > 1e-5, moved  # every free pose was stepped and written back
+
+
+def test_the_current_frame_can_keep_its_tracked_pose():
+    system = _mapped_system()
+    window = list(system.state.keyframes)
+    loop = JointOptimisationLoop()
+    loop.configure(system.state, system.mapping_objective, system.map_optimiser, window, iters=3, rays=300,
+                   optimise_poses=True, lr_pose=1e-3, optimise_last=False)
+    before = [system.state.trajectory.pose(k.index).clone() for k in window]
+    loop.run()
+    after = [system.state.trajectory.pose(k.index).clone() for k in window]
+    assert torch.equal(after[-1], before[-1]) and torch.equal(after[0], before[0])
+    assert min(float((a - b).abs().max()) for a, b in zip(after[1:-1], before[1:-1])) > 1e-5
+    # Mapping hands its config's switch to the loop: the current frame is the last window entry.
+    data = SyntheticDataModule(frames=6, width=64, height=48, noise=False)
+    free = {}
+    for optimise_current in (True, False):
+        mapping = MappingLoop(MappingConfig(optimise_current=optimise_current))
+        mapping.setup(system.state, system.mapping_objective, system.map_optimiser, data.dataset[5], first=False)
+        mapping.reset()
+        assert isinstance(mapping.window[-1], FramePixels) and mapping.window[-1].index == 5
+        free[optimise_current] = mapping.free.tolist()
+    last = len(mapping.window) - 1
+    assert last in free[True] and free[False] == [k for k in free[True] if k != last]

@@ -78,6 +78,11 @@ class MappingConfig:
             step is about the learning rate whatever the gradient, so it sets how far every joint
             optimisation jostles poses that are already good; the synthetic configs use 2e-4.
         optimise_poses: jointly refine the window's poses (the oldest window frame stays fixed).
+        optimise_current: with ``optimise_poses``, refine the current frame's pose too (the paper; Co-SLAM's
+            ``optim_cur``). The map has not yet fitted what the frame newly sees, so its pose is pulled toward
+            the part of the view the map already holds: on the room, rotating 0.9 degrees a frame, every
+            keyframe lagged its tracked pose by 0.25-0.35 degrees in yaw. Off, the frame keeps its tracked pose
+            until a later window refines it as a keyframe.
         current_frame_share: fraction of the rays drawn from the current frame (the rest split over the
             keyframes); the paper leaves the split open, and an even split starves newly seen regions.
         n_stratified: free-space samples per ray in mapping and global BA (N_g); None = the renderer's. Fewer
@@ -109,6 +114,7 @@ class MappingConfig:
     lr_tables: float = 5e-3
     lr_pose: float = 1e-3
     optimise_poses: bool = True
+    optimise_current: bool = True
     current_frame_share: float = 0.5
     n_stratified: int | None = None
     ray_end: Literal["far", "band", "surface"] = "far"

@@ -44,14 +44,16 @@ class JointOptimisationLoop(Loop):
     def configure(self, state: SLAMState, objective: Objective, optimiser: MapOptimiser,
                   window: list[FramePixels | Keyframe], iters: int, rays: int, optimise_poses: bool,
                   lr_pose: float, lr_factor: float = 1.0, last_share: float | None = None,
-                  n_stratified: int | None = None, color_everywhere: bool = False) -> None:
+                  n_stratified: int | None = None, color_everywhere: bool = False,
+                  optimise_last: bool = True) -> None:
         """``last_share``: fraction of the rays drawn from the last window entry (the current frame);
         None splits the rays evenly. ``n_stratified``: free-space samples per ray (None: the renderer's).
-        ``color_everywhere``: colour at every sample whatever the renderer's ``color_min_weight``."""
+        ``color_everywhere``: colour at every sample whatever the renderer's ``color_min_weight``.
+        ``optimise_last``: with ``optimise_poses``, the last window entry's pose is free too."""
         self.state, self.objective, self.optimiser = state, objective, optimiser
         self.window, self.iters, self.rays, self.last_share = window, iters, rays, last_share
         self.optimise_poses, self.lr_pose, self.lr_factor = optimise_poses, lr_pose, lr_factor
-        self.n_stratified, self.color_everywhere = n_stratified, color_everywhere
+        self.n_stratified, self.color_everywhere, self.optimise_last = n_stratified, color_everywhere, optimise_last
 
     @property
     def done(self) -> bool:
@@ -63,7 +65,9 @@ class JointOptimisationLoop(Loop):
         # The free poses are one (K, 4) quaternion and one (K, 3) translation leaf: Adam is element-wise, so this
         # steps them as one tensor per pose would, in a few ops where per-pose tensors cost a few hundred per
         # iteration in a window of 20 (and 40 in BA).
-        free = [k for k, source in enumerate(self.window) if k > 0 and self.optimise_poses and source.index != 0]
+        last = len(self.window) - 1
+        free = [k for k, source in enumerate(self.window)
+                if self.optimise_poses and 0 < k and source.index != 0 and (k < last or self.optimise_last)]
         self.free = torch.tensor(free, dtype=torch.long, device=self.poses.device)
         self.pose_params = [p.requires_grad_() for p in pose_to_params(self.poses[self.free])] if len(self.free) else []
         self.pose_optimizer = make_adam(self.pose_params, lr=self.lr_pose) if self.pose_params else None

@@ -64,4 +64,5 @@ class MappingLoop(JointOptimisationLoop):
             last_share=c.current_frame_share,
             n_stratified=c.n_stratified,
             color_everywhere=first,
+            optimise_last=c.optimise_current,
         )

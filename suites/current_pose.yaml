@@ -1,0 +1,19 @@
+# Mapping with and without refining the current frame's pose (mapping.optimise_current; Co-SLAM's optim_cur), on
+# the demo room with and without sensor noise; one thread per run, two at a time (about 4-7 minutes a run).
+#   mute-slam benchmark suites/current_pose.yaml --out bench/current_pose
+name: current_pose
+description: >-
+  Mapping refines the window's poses with the current frame's, or with the current frame at its tracked pose.
+threads: 1
+seeds: [0, 1, 2, 3]
+eval: {samples: 50000, depth_views: 20}
+configs:
+  - name: as shipped
+  - name: current frame at its tracked pose
+    args: {model.mapping.optimise_current: false}
+rows:
+  - name: room
+    config: ../configs/synthetic.yaml
+  - name: room, noise off
+    config: ../configs/synthetic.yaml
+    args: {data.init_args.noise: false}
