@@ -36,11 +36,16 @@ model:
   # second camera that the data set does not register to depth, so the colour loss pulls the pose toward a
   # misaligned image. redkitchen 600-999, seeds 0 / 1, one thread per run, two at a time: colour weight 5 (the
   # reference) 3.87 / 4.23 cm, 1 3.62 / 3.70, 0 3.33 / 3.39 (Open3D's dense SLAM: 4.18). Mapping keeps colour.
+  # The free-space set starts 2 truncations in front of the measured depth, not 1 (FreeSpaceLoss.margin): along a
+  # slanted ray a sample just beyond the band is nearer the surface than the truncation, and on a map from
+  # ground-truth poses (the room, exact depth; benchmarks/tracking_oracle.py) the margin halves these weights' pose
+  # bias (0.48 -> 0.26 mm a frame). Seeds 0-3, one thread per run, two at a time (suites/real_tracking_weights.yaml):
+  # ATE 3.52 +- 0.12 -> 3.16 +- 0.13 cm, better on every seed; mapping's weights instead gave 3.26 +- 0.21 cm.
   tracking_losses:
     - class_path: mute_slam.components.DepthLoss
       init_args: {weight: 1.0}
     - class_path: mute_slam.components.FreeSpaceLoss
-      init_args: {weight: 10.0}
+      init_args: {weight: 10.0, margin: 2.0}
     - class_path: mute_slam.components.TSDFLoss
       init_args: {mid_weight: 200.0, tail_weight: 50.0}
   mapping: {every: 5, iters: 10, rays: 2000, window: 20, first_iters: 100}

@@ -1,6 +1,8 @@
 # Mapping with and without refining the current frame's pose (mapping.optimise_current; Co-SLAM's optim_cur), on
-# the demo room with and without sensor noise; one thread per run, two at a time (about 4-7 minutes a run).
-#   mute-slam benchmark suites/current_pose.yaml --out bench/current_pose
+# the demo room with and without sensor noise, and the room written in the Replica layout (noise-free, 640x480,
+# configs/replica.yaml; made by `mute-slam synth --scene room --frames 200 --out DATA/replica_room`, otherwise the row
+# reports no data); one thread per run, two at a time (about 4-7 minutes a run, the Replica layout about 10).
+#   mute-slam benchmark suites/current_pose.yaml --out bench/current_pose --data-dir DATA
 name: current_pose
 description: >-
   Mapping refines the window's poses with the current frame's, or with the current frame at its tracked pose.
@@ -17,3 +19,7 @@ rows:
   - name: room, noise off
     config: ../configs/synthetic.yaml
     args: {data.init_args.noise: false}
+  - name: room, Replica layout
+    config: ../configs/replica.yaml
+    root: replica_room
+    seeds: [0, 1]
