@@ -23,6 +23,7 @@ from mute_slam.loops import BundleAdjustmentConfig, MappingConfig, TrackingConfi
 from mute_slam.loops.tracking_loop import TrackingLoop
 from mute_slam.system import MuteSLAM, default_mapping_losses, default_tracking_losses
 
+
 def _margin(margin: float, losses=default_mapping_losses) -> list:
     """Tracking's losses (mapping's weights by default), with the free-space set starting ``margin`` truncations
     in front of the measured depth."""

@@ -64,9 +64,10 @@ class FreeSpaceLoss(Loss):
         weight: lambda_fs.
         region: ``both`` sides of the band as the paper writes (|z - d| > delta), or only ``front``
             (z < d - delta) as the reference code does.
-        margin: the set starts ``margin * delta`` from the measured depth (paper: 1). Along a ray at angle theta
-            to a surface's normal a sample that far is only ``margin * delta * cos(theta)`` from the surface, where
-            views more face-on trained the field below 1; the term then only ever pushes a pose away from surfaces.
+        margin: the set starts ``margin * delta`` in front of the measured depth (paper: 1). Along a ray at angle
+            theta to a surface's normal a sample that far is only ``margin * delta * cos(theta)`` from the surface,
+            where views more face-on trained the field below 1, so in tracking the term pushes the pose away from
+            surfaces; 2 halves that bias at the reference tracking weights (``configs/7scenes.yaml`` uses it).
     """
 
     reads_color = False

@@ -80,9 +80,10 @@ class MappingConfig:
         optimise_poses: jointly refine the window's poses (the oldest window frame stays fixed).
         optimise_current: with ``optimise_poses``, refine the current frame's pose too (the paper; Co-SLAM's
             ``optim_cur``). The map has not yet fitted what the frame newly sees, so its pose is pulled toward
-            the part of the view the map already holds: on the room, rotating 0.9 degrees a frame, every
-            keyframe lagged its tracked pose by 0.25-0.35 degrees in yaw. Off, the frame keeps its tracked pose
-            until a later window refines it as a keyframe.
+            the part of the view the map already holds (the room, turning 0.9 degrees a frame: keyframes 5-15
+            ended 0.26-0.37 degrees behind in yaw, their neighbours 0.01-0.08). Off, the frame keeps its tracked
+            pose until a later window refines it as a keyframe; over whole runs that measured mixed (better with
+            exact depth, worse with sensor noise; ``suites/current_pose.yaml``), so every config keeps it on.
         current_frame_share: fraction of the rays drawn from the current frame (the rest split over the
             keyframes); the paper leaves the split open, and an even split starves newly seen regions.
         n_stratified: free-space samples per ray in mapping and global BA (N_g); None = the renderer's. Fewer
