@@ -40,7 +40,8 @@ model:
   # slanted ray a sample just beyond the band is nearer the surface than the truncation, and on a map from
   # ground-truth poses (the room, exact depth; benchmarks/tracking_oracle.py) the margin halves these weights' pose
   # bias (0.48 -> 0.26 mm a frame). Seeds 0-3, one thread per run, two at a time (suites/real_tracking_weights.yaml):
-  # ATE 3.52 +- 0.12 -> 3.16 +- 0.13 cm, better on every seed; mapping's weights instead gave 3.26 +- 0.21 cm.
+  # ATE 3.52 +- 0.12 -> 3.16 +- 0.13 cm, better on every seed; mapping's weights instead gave 3.26 +- 0.21 cm. On 2
+  # threads, seed 0 (a fifth trajectory) it went the other way: 3.27 cm (one loop closed) -> 3.47 cm.
   tracking_losses:
     - class_path: mute_slam.components.DepthLoss
       init_args: {weight: 1.0}
