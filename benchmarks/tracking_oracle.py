@@ -27,7 +27,7 @@ from mute_slam.system import MuteSLAM, default_mapping_losses, default_tracking_
 def _margin(margin: float, losses=default_mapping_losses) -> list:
     """Tracking's losses (mapping's weights by default), with the free-space set starting ``margin`` truncations
     in front of the measured depth."""
-    return [FreeSpaceLoss(loss.weight, margin=margin) if isinstance(loss, FreeSpaceLoss) else loss
+    return [FreeSpaceLoss(loss.weight, loss.region, margin) if isinstance(loss, FreeSpaceLoss) else loss
             for loss in losses()]
 
 
