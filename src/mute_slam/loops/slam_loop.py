@@ -18,6 +18,7 @@ from mute_slam.loops.config import (BundleAdjustmentConfig, ConcurrencyConfig, L
 from mute_slam.loops.loop_closure import LoopCloser
 from mute_slam.loops.mapping_loop import MappingLoop
 from mute_slam.loops.mapping_worker import MappingWorker
+from mute_slam.loops.odometry import DepthOdometry
 from mute_slam.loops.relocalisation import Relocaliser
 from mute_slam.loops.tracking_loop import TrackingLoop
 from mute_slam.loops.tracking_watch import TrackingWatch
@@ -37,6 +38,7 @@ class SLAMLoop:
 
         for frame in sequence:                       # one Lightning batch
             pose = initial pose                       # GT/identity at frame 0, else constant velocity
+                                                      # (odometry on: refined by ICP onto the last depth)
             tracking:  for it in iters: render N_cam rays, step the pose     (skipped at frame 0)
                        lost (loss >> recent median): track again from the poses of registered keyframes
             allocation (policy): add a sub-map if > P of the points are outside all sub-maps
@@ -73,6 +75,7 @@ class SLAMLoop:
                  loop_closure: LoopClosureConfig | None = None) -> None:
         self.tracking = TrackingLoop(tracking)
         self.tracking_watch = TrackingWatch(tracking.lost_factor)
+        self.odometry = DepthOdometry() if tracking.odometry else None
         loop_closure = loop_closure or LoopClosureConfig()
         if tracking.ground_truth_poses:
             loop_closure = dataclasses.replace(loop_closure, enabled=False)  # the poses are right already
@@ -140,6 +143,8 @@ class SLAMLoop:
             raise DataError(f"{what}; the first frame needs depth to start the map (are these depth images, "
                             "16-bit with 0 = no measurement?)")
         warnings.warn(f"{what}; its pose is extrapolated and it is not mapped", DataWarning, stacklevel=3)
+        if self.odometry is not None:
+            self.odometry.forget()  # the next frame's motion from the last depth spans two frames
         state.trajectory.record(frame, self.initial_pose(state, frame))
         return True
 
@@ -154,6 +159,10 @@ class SLAMLoop:
             state.trajectory.record(frame, frame.pose.clone())
             return
         pose = self.initial_pose(state, frame)
+        if not first and self.odometry is not None:
+            previous = state.trajectory.last(1)[0]
+            motion = self.odometry.motion(frame, torch.linalg.inv(previous) @ pose)
+            pose = pose if motion is None else previous @ motion
         if not first:
             hooks.on_tracking_start(frame)
             self.tracking.setup(scene, self.tracking_objective, frame, pose, generator,
@@ -165,6 +174,8 @@ class SLAMLoop:
             self.tracking_watch.check(frame, tracked)
             pose = tracked.pose
         state.trajectory.record(frame, pose)
+        if self.odometry is not None:
+            self.odometry.remember(frame)
         if not first:
             hooks.on_tracking_end(frame, tracked)
 
@@ -274,6 +285,7 @@ class SLAMLoop:
             "relocalisation": self.relocaliser.state_dict(),
             "loop_closure": self.loop_closer.state_dict(),
             "motion_reset": self.motion_reset,
+            "odometry": self.odometry.state_dict() if self.odometry is not None else None,
         }
 
     def load_state_dict(self, state: dict) -> None:
@@ -285,4 +297,6 @@ class SLAMLoop:
         self.allocation.load_state_dict(state["allocation"])
         self.relocaliser.load_state_dict(state.get("relocalisation", {"relocalised": []}))  # older checkpoints
         self.motion_reset = state.get("motion_reset", False)
+        if self.odometry is not None:
+            self.odometry.load_state_dict(state.get("odometry") or {})
         self.loop_closer.load_state_dict(state.get("loop_closure", {"closures": []}))

@@ -95,12 +95,14 @@ def _skew_exp(w: torch.Tensor) -> torch.Tensor:
 
 def refine_point_to_plane(points: torch.Tensor, query_from_reference: torch.Tensor, depth: torch.Tensor,
                           camera: Camera, iters: int = 15, max_distance: float = 0.05,
-                          surface: tuple[torch.Tensor, torch.Tensor] | None = None) -> tuple[torch.Tensor, float, int]:
+                          surface: tuple[torch.Tensor, torch.Tensor] | None = None,
+                          tolerance: float = 1e-7) -> tuple[torch.Tensor, float, int]:
     """Gauss-Newton point-to-plane ICP with projective association (KinectFusion's): ``points`` (N, 3) in the
     reference camera are moved by ``query_from_reference`` (4, 4), projected into the query's ``depth`` and
     pulled onto the tangent planes there; pairs further apart than ``max_distance`` are left out.
     Returns the refined transform (float64), the RMS residual in metres and the pairs used. ``surface``: the
-    depth's :func:`depth_surface`, if already computed."""
+    depth's :func:`depth_surface`, if already computed; ``tolerance``: stop once a step is this small (radians and
+    metres together)."""
     vertices, normals = surface if surface is not None else depth_surface(depth, camera)
     transform, source = query_from_reference.double().clone(), points.double()
     rmse, used = float("nan"), 0
@@ -123,6 +125,6 @@ def refine_point_to_plane(points: torch.Tensor, query_from_reference: torch.Tens
         update = torch.eye(4, dtype=torch.float64)
         update[:3, :3], update[:3, 3] = _skew_exp(step[:3]), step[3:]
         transform = update @ transform
-        if float(step.norm()) < 1e-7:
+        if float(step.norm()) < tolerance:
             break
     return transform, rmse, used

@@ -1,0 +1,26 @@
+# Tracking from the constant-velocity guess (the paper) against the same guess refined by frame-to-frame depth ICP
+# (tracking.odometry), on the demo room with and without sensor noise (about 4-7 minutes a run), the TUM sample
+# (about 2) and the 7-Scenes frames (about 5-10); one thread per run, two at a time.
+#   mute-slam benchmark suites/odometry.yaml --out bench/odometry
+name: odometry
+description: >-
+  Tracking's initial pose from the constant-velocity model, or refined by depth odometry.
+threads: 1
+seeds: [0, 1, 2, 3]
+eval: {samples: 50000, depth_views: 20}
+configs:
+  - name: constant velocity
+  - name: depth odometry
+    args: {model.tracking.odometry: true}
+rows:
+  - name: room
+    config: ../configs/synthetic.yaml
+  - name: room, noise off
+    config: ../configs/synthetic.yaml
+    args: {data.init_args.noise: false}
+  - name: TUM fr1/xyz 37
+    config: ../configs/tum.yaml
+    root: ../../shared/data/tum_fr1_xyz_37
+  - name: 7-Scenes redkitchen 600-999
+    config: ../configs/7scenes.yaml
+    root: ../../shared/data/7scenes_redkitchen_600_999
