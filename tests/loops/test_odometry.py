@@ -1,4 +1,4 @@
-"""Depth odometry for tracking's initial pose: frame-to-frame ICP against the ground-truth motion of the
+"""Depth odometry for tracking's initial pose: ICP of a keyframe's depth against the ground-truth motion of the
 synthetic room, its refusals, and its place in the SLAM loop (the guess it hands tracking, checkpoints)."""
 
 from __future__ import annotations
@@ -16,11 +16,12 @@ from mute_slam.geometry import pose_gap
 from mute_slam.loops.odometry import DepthOdometry
 from mute_slam.run_config import instantiate
 from mute_slam.structures import Frame
+from mute_slam.trajectory import Trajectory
 
 
 @pytest.fixture(scope="module")
 def room(tmp_path_factory):
-    return SyntheticDataset(scene="room", frames=200, width=160, height=120, seed=0, noise=True, max_frames=24,
+    return SyntheticDataset(scene="room", frames=200, width=160, height=120, seed=0, noise=True, max_frames=30,
                             root=tmp_path_factory.mktemp("cache"))
 
 
@@ -40,34 +41,52 @@ def _along_the_wall(metres: float, degrees: float) -> torch.Tensor:
     return error
 
 
-def test_odometry_recovers_the_motion_from_a_guess_off_along_the_wall(room):
-    """Frames 20 -> 21 (2 cm apart, noisy depth): a guess 1.5 cm and 0.5 degrees off along the free direction
-    comes back to within 2 mm and 0.1 degrees of the ground-truth motion."""
-    previous, current = room[20], room[21]
-    truth = torch.linalg.inv(previous.pose) @ current.pose
-    guess = truth @ _along_the_wall(0.015, 0.5)
+def _trajectory(*frames: Frame) -> Trajectory:
+    trajectory = Trajectory()
+    for frame in frames:
+        trajectory.record(frame, frame.pose)
+    return trajectory
+
+
+def test_odometry_recovers_the_pose_from_a_guess_off_along_the_wall(room):
+    """Keyframe 20, frame 24 (8 cm and 3 degrees apart, noisy depth): a guess 1.5 cm and 0.5 degrees off along
+    the free direction comes back to within 2 mm and 0.1 degrees of the ground truth."""
+    keyframe, current = room[20], room[24]
+    guess = current.pose @ _along_the_wall(0.015, 0.5)
     odometry = DepthOdometry()
-    odometry.remember(previous)
-    motion = odometry.motion(current, guess)
-    assert motion is not None
-    metres, degrees = pose_gap(truth, motion)
+    odometry.remember(keyframe)
+    pose = odometry.pose(current, guess, _trajectory(keyframe))
+    assert pose is not None
+    metres, degrees = pose_gap(current.pose, pose)
     assert metres < 0.002 and degrees < 0.1, (metres, degrees)
-    assert pose_gap(truth, guess)[0] > 0.014
+    assert pose_gap(current.pose, guess)[0] > 0.014
 
 
-def test_odometry_refuses_without_a_last_frame_or_enough_depth(room):
-    """No last frame, or a frame with depth in one corner only: None, so the motion model's guess stands."""
-    previous, current = room[20], room[21]
-    guess = torch.linalg.inv(previous.pose) @ current.pose
+def test_the_pose_follows_the_keyframe_as_mapping_moves_it(room):
+    """The keyframe's pose is read from the trajectory at each call: moved by 1 cm there, the frame's moves too."""
+    keyframe, current = room[20], room[24]
     odometry = DepthOdometry()
-    assert odometry.motion(current, guess) is None
-    odometry.remember(previous)
+    odometry.remember(keyframe)
+    trajectory = _trajectory(keyframe)
+    shift = torch.eye(4)
+    shift[2, 3] = 0.01
+    trajectory.update(keyframe.index, shift @ keyframe.pose)
+    pose = odometry.pose(current, shift @ current.pose, trajectory)
+    assert pose is not None and pose_gap(shift @ current.pose, pose)[0] < 0.002
+
+
+def test_odometry_refuses_without_a_keyframe_or_enough_depth(room):
+    """No keyframe, or a frame with depth in one corner only: None, so the motion model's guess stands."""
+    keyframe, current = room[15], room[16]
+    trajectory = _trajectory(keyframe)
+    odometry = DepthOdometry()
+    assert odometry.pose(current, current.pose, trajectory) is None
+    odometry.remember(keyframe)
     corner = current.depth.clone()
     corner[20:] = 0
     sparse = Frame(current.index, current.rgb, corner, current.camera, current.pose)
-    assert odometry.motion(sparse, guess) is None
-    odometry.forget()
-    assert odometry.motion(current, guess) is None
+    assert odometry.pose(sparse, current.pose, trajectory) is None
+    assert odometry.pose(current, current.pose, trajectory) is not None
 
 
 def _model(odometry: bool):
@@ -81,31 +100,33 @@ def _model(odometry: bool):
 
 def test_tracking_starts_from_the_measured_motion(exact_room):
     """Exact depth: with odometry on, every frame's initial pose lies within 3 mm of where the ground-truth motion
-    takes the last tracked pose; the constant-velocity guess, which extrapolates the tracked poses' errors, misses
-    by more."""
+    from the last keyframe takes that keyframe's estimated pose; the constant-velocity guess, which extrapolates
+    the tracked poses' errors, misses by more."""
     room = exact_room
     misses = {}
     for odometry in (False, True):
         model = _model(odometry)
         misses[odometry] = []
         for index in range(12):
-            last = model.state.trajectory.last(1)
+            if index >= 2:
+                keyframe = max(model.state.keyframes.indices)
+                reference = model.state.trajectory.pose(keyframe)
             model.step(room[index])
             if index >= 2:
-                last = last[0]
-                truth = last @ torch.linalg.inv(room[index - 1].pose) @ room[index].pose
+                truth = reference @ torch.linalg.inv(room[keyframe].pose) @ room[index].pose
                 misses[odometry].append(pose_gap(truth, model.slam_loop.tracking.initial_pose)[0])
     assert max(misses[True]) < 0.003, misses
     assert sum(misses[True]) < 0.5 * sum(misses[False]), misses
 
 
 def test_the_last_frame_survives_a_checkpoint(room):
-    """The loop's state holds the last frame's points, so a resumed run's first guess is the same."""
+    """The loop's state holds the keyframe's points, so a resumed run's first guess is the same."""
     model = _model(odometry=True)
     for index in range(3):
         model.step(room[index])
     state = model.slam_loop.state_dict()
     resumed = _model(odometry=True)
     resumed.slam_loop.load_state_dict(state)
-    assert torch.equal(resumed.slam_loop.odometry.previous, model.slam_loop.odometry.previous)
+    assert resumed.slam_loop.odometry.keyframe == model.slam_loop.odometry.keyframe == 0
+    assert torch.equal(resumed.slam_loop.odometry.points, model.slam_loop.odometry.points)
     assert _model(odometry=False).slam_loop.odometry is None

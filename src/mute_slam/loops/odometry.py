@@ -1,10 +1,11 @@
-"""Frame-to-frame depth odometry for tracking's initial pose: point-to-plane ICP of the previous frame's depth
-onto this frame's, started from the motion model's guess.
+"""Depth odometry for tracking's initial pose: point-to-plane ICP of the last keyframe's depth onto this frame's,
+started from the motion model's guess, placed at the keyframe's current pose.
 
 Why: tracking takes a few small Adam steps from its initial pose, and in a view that one wall fills it hardly moves
 along the direction the wall leaves free (a sideways shift with the matching yaw). The constant-velocity guess
 extrapolates the last two poses, errors included, so an error along that direction carries on into every later
-frame and grows. A measured frame-to-frame motion carries none of the earlier frames' error.
+frame and grows. A motion measured from the last keyframe carries none of it, and the keyframe's pose is the one
+mapping and BA keep refining, so frame-to-frame errors do not add up between keyframes either.
 """
 
 from __future__ import annotations
@@ -16,24 +17,27 @@ import torch
 from mute_slam.geometry import backproject
 from mute_slam.place.registration import refine_point_to_plane
 from mute_slam.structures import Camera, Frame
+from mute_slam.trajectory import Trajectory
 
-POINTS = 5000  # about this many of the previous frame's depth pixels, on a regular grid
+POINTS = 5000  # about this many of the keyframe's depth pixels, on a regular grid
 WIDTH = 320  # the current frame's depth is read at about this width (every k-th pixel): 4x less work at 640x480
 TOLERANCE = 1e-5  # ICP stops once a step moves less than 10 micrometres (or microradians)
-MIN_PAIRS = 0.25  # of those, at least this fraction must find a partner, else the guess stands
+MIN_PAIRS = 0.25  # of the keyframe's points, at least this fraction must find a partner, else the guess stands
 MAX_CORRECTION = (0.1, math.radians(10.0))  # metres, radians: ICP moving the guess further has slipped
 
 
 class DepthOdometry:
-    """Keeps the last tracked frame's depth points; :meth:`motion` registers the next frame's depth to them.
+    """Keeps the last keyframe's depth points; :meth:`pose` registers a frame's depth to them.
 
-    Reads the frames it is given; writes nothing else.
+    Reads the frames it is given and the keyframe's pose in the trajectory; writes nothing else.
     """
 
     def __init__(self) -> None:
-        self.previous: torch.Tensor | None = None  # (N, 3) camera-frame points of the last frame's depth
+        self.keyframe: int | None = None
+        self.points: torch.Tensor | None = None  # (N, 3) camera-frame points of the keyframe's depth
 
     def remember(self, frame: Frame) -> None:
+        """``frame`` became a keyframe: later frames are registered to its depth."""
         depth, camera = frame.depth, frame.camera
         stride = max(1, round(math.sqrt(depth.numel() / POINTS)))
         v, u = torch.meshgrid(torch.arange(0, camera.height, stride), torch.arange(0, camera.width, stride),
@@ -41,33 +45,31 @@ class DepthOdometry:
         z = depth[v, u]
         valid = z > 0
         uv = torch.stack([u[valid], v[valid]], dim=-1).float()
-        self.previous = backproject(uv, z[valid], camera, torch.eye(4))
+        self.keyframe, self.points = frame.index, backproject(uv, z[valid], camera, torch.eye(4))
 
-    def forget(self) -> None:
-        self.previous = None
-
-    def motion(self, frame: Frame, guess: torch.Tensor) -> torch.Tensor | None:
-        """The pose (4, 4) of ``frame``'s camera in the last frame's camera, refined from ``guess``; None without
-        a last frame, when too few points pair up, or when ICP moved the guess implausibly far."""
-        if self.previous is None or self.previous.shape[0] < 6:
+    def pose(self, frame: Frame, guess: torch.Tensor, trajectory: Trajectory) -> torch.Tensor | None:
+        """``frame``'s camera-to-world pose (4, 4) refined from ``guess``; None without a keyframe, when too few
+        points pair up, or when ICP moved the guess implausibly far."""
+        if self.points is None or self.points.shape[0] < 6 or self.keyframe not in trajectory.estimated:
             return None
+        keyframe_pose = trajectory.pose(self.keyframe)
         depth, camera = _every(frame.depth, frame.camera, max(1, frame.camera.width // WIDTH))
-        current_from_previous, _, pairs = refine_point_to_plane(
-            self.previous, torch.linalg.inv(guess.double()), depth, camera, tolerance=TOLERANCE)
-        if pairs < MIN_PAIRS * self.previous.shape[0] or not bool(torch.isfinite(current_from_previous).all()):
+        current_from_keyframe, _, pairs = refine_point_to_plane(
+            self.points, (torch.linalg.inv(guess) @ keyframe_pose).double(), depth, camera, tolerance=TOLERANCE)
+        if pairs < MIN_PAIRS * self.points.shape[0] or not bool(torch.isfinite(current_from_keyframe).all()):
             return None
-        motion = torch.linalg.inv(current_from_previous).to(guess.dtype)
-        correction = torch.linalg.inv(guess) @ motion
+        pose = keyframe_pose @ torch.linalg.inv(current_from_keyframe).to(guess.dtype)
+        correction = torch.linalg.inv(guess) @ pose
         angle = math.acos(max(-1.0, min(1.0, (float(correction[:3, :3].trace()) - 1) / 2)))
         if float(correction[:3, 3].norm()) > MAX_CORRECTION[0] or angle > MAX_CORRECTION[1]:
             return None
-        return motion
+        return pose
 
     def state_dict(self) -> dict:
-        return {"previous": self.previous}
+        return {"keyframe": self.keyframe, "points": self.points}
 
     def load_state_dict(self, state: dict) -> None:
-        self.previous = state.get("previous")
+        self.keyframe, self.points = state.get("keyframe"), state.get("points")
 
 
 def _every(depth: torch.Tensor, camera: Camera, k: int) -> tuple[torch.Tensor, Camera]:

@@ -38,7 +38,7 @@ class SLAMLoop:
 
         for frame in sequence:                       # one Lightning batch
             pose = initial pose                       # GT/identity at frame 0, else constant velocity
-                                                      # (odometry on: refined by ICP onto the last depth)
+                                                      # (odometry on: refined by ICP of the last keyframe)
             tracking:  for it in iters: render N_cam rays, step the pose     (skipped at frame 0)
                        lost (loss >> recent median): track again from the poses of registered keyframes
             allocation (policy): add a sub-map if > P of the points are outside all sub-maps
@@ -143,8 +143,6 @@ class SLAMLoop:
             raise DataError(f"{what}; the first frame needs depth to start the map (are these depth images, "
                             "16-bit with 0 = no measurement?)")
         warnings.warn(f"{what}; its pose is extrapolated and it is not mapped", DataWarning, stacklevel=3)
-        if self.odometry is not None:
-            self.odometry.forget()  # the next frame's motion from the last depth spans two frames
         state.trajectory.record(frame, self.initial_pose(state, frame))
         return True
 
@@ -160,9 +158,8 @@ class SLAMLoop:
             return
         pose = self.initial_pose(state, frame)
         if not first and self.odometry is not None:
-            previous = state.trajectory.last(1)[0]
-            motion = self.odometry.motion(frame, torch.linalg.inv(previous) @ pose)
-            pose = pose if motion is None else previous @ motion
+            measured = self.odometry.pose(frame, pose, state.trajectory)
+            pose = pose if measured is None else measured
         if not first:
             hooks.on_tracking_start(frame)
             self.tracking.setup(scene, self.tracking_objective, frame, pose, generator,
@@ -174,8 +171,6 @@ class SLAMLoop:
             self.tracking_watch.check(frame, tracked)
             pose = tracked.pose
         state.trajectory.record(frame, pose)
-        if self.odometry is not None:
-            self.odometry.remember(frame)
         if not first:
             hooks.on_tracking_end(frame, tracked)
 
@@ -214,6 +209,8 @@ class SLAMLoop:
 
         if self.keyframing.due(frame.index, created or first, state.keyframes):
             state.keyframes.add(frame, self.keyframing.pixels, state.generator)
+            if self.odometry is not None:
+                self.odometry.remember(frame)
             self.relocaliser.add_keyframe(state, frame)
             hooks.on_keyframe_added(frame.index)
             edges = self.loop_closer.detect(state, frame)
