@@ -43,6 +43,8 @@ REPO = Path(__file__).resolve().parents[1]
 VARIANTS: dict[str, dict] = {
     "default": {},  # the config as it is (tracking stops early at 3e-4, one lookup pass, sequential)
     "no_early_stop": {"tracking": {"stop_below": 0.0}},
+    "odometry": {"tracking": {"odometry": True}},  # the initial pose refined by ICP of the last keyframe's depth
+    "constant_velocity": {"tracking": {"odometry": False}},  # the paper's guess alone
     "early_stop_6e-4": {"tracking": {"stop_below": 6e-4}},
     "separate_lookups": {"_shared_lookup": False},
     "one_pass": {"_one_pass": True},  # a batch over several sub-maps in one kernel call (not one call per sub-map)
@@ -171,7 +173,8 @@ def run(config: dict, variant: dict, profile: bool = False, growth: int = 0) -> 
         ate = float("nan")
     frames = len(seconds)
     phases = {name: s / frames for name, s in timer.seconds.items()}
-    phases["allocation, keyframing, place features, loop search, rest"] = sum(seconds) / frames - sum(phases.values())
+    rest = sum(seconds) / frames - sum(phases.values())
+    phases["allocation, keyframing, odometry, place features, loop search, rest"] = rest
     result = {"frames": frames, "s_per_frame": sum(seconds) / frames, "median": statistics.median(seconds),
               "after_first": statistics.mean(seconds[1:]) if frames > 1 else float("nan"),
               "wall": wall, "phases": phases, "ate_cm": ate * 100, "peak_mb": peak_memory_mb(),

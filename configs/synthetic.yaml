@@ -41,7 +41,13 @@ model:
     # 200 frames, one thread, seeds 0-3 (suites/color_samples.yaml): ATE 1.66 -> 1.65 cm mean, mesh unchanged
     # (acc / comp 2.64 / 2.22 -> 2.62 / 2.23 cm); 40 frames on 2 threads (frame_time.py) 0.80 -> 0.71 s/frame.
     init_args: {n_stratified: 32, n_surface: 8, truncation: 0.06, beta: 25.0, color_min_weight: 1.0e-4}
-  tracking: {iters: 10, rays: 1000, n_stratified: 16}
+  # Tracking starts from the constant-velocity guess refined by ICP of the last keyframe's depth onto the frame's
+  # (tracking.odometry; beyond the paper): the paper's guess extrapolates the last poses' errors, and where one wall
+  # fills the view ten small Adam steps hardly move along the sideways shift + yaw it leaves free, so the error grew
+  # by up to 5 mm a frame. Room 200 frames, seeds 0-3, one thread per run (suites/odometry.yaml): ATE 1.45 -> 0.85 cm
+  # mean (better on every seed), mesh accuracy / completion 2.55 / 2.16 -> 2.39 / 1.97 cm, Depth L1 6.00 -> 5.35 cm;
+  # with exact depth 1.85 -> 0.89 cm.
+  tracking: {iters: 10, rays: 1000, n_stratified: 16, odometry: true}
   # Tracking at mapping's weights (RGB 5, depth 0.1, free space 5, TSDF 200 / 10), not the reference code's tracking
   # weights (depth 1, free space 10, TSDF tail 50): the pose asks of the field what mapping fitted it to. Room
   # 200 frames, seeds 0-3, one thread per run (suites/tracking_weights.yaml): ATE 2.02 +- 0.32 -> 1.45 +- 0.42 cm,

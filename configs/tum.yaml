@@ -31,7 +31,11 @@ model:
   renderer:
     class_path: mute_slam.components.TSDFRenderer
     init_args: {n_stratified: 32, n_surface: 8, truncation: 0.06, beta: 25.0}
-  tracking: {iters: 20, rays: 2000, border: 20, lr_translation: 0.01, lr_rotation: 0.002, n_stratified: 16}
+  # The initial pose is refined by ICP of the last keyframe's depth (tracking.odometry; configs/synthetic.yaml says
+  # why): fr1/xyz sample, seeds 0-3, one thread per run (suites/odometry.yaml): ATE 0.72 -> 0.58 cm mean, better on
+  # every seed.
+  tracking: {iters: 20, rays: 2000, border: 20, lr_translation: 0.01, lr_rotation: 0.002, n_stratified: 16,
+             odometry: true}
   # Tracking on depth alone (the reference weights without the colour term), as configs/7scenes.yaml: on the
   # fr1/xyz sample (32 frames), seeds 0 / 1, one thread per run, two at a time: colour weight 5 (the reference)
   # 1.12 / 1.21 cm, 1 0.92 / 0.98, 0 0.76 / 0.96. Kinect v1 colour is registered to depth only approximately and
