@@ -31,6 +31,9 @@ model:
   renderer:
     class_path: mute_slam.components.TSDFRenderer
     init_args: {n_stratified: 32, n_surface: 12, truncation: 0.06, beta: 25.0, color_min_weight: 1.0e-4}
+  # Tracking starts from the paper's constant-velocity guess: refined by ICP of the last keyframe's depth
+  # (tracking.odometry, which configs/synthetic.yaml and configs/tum.yaml take) it tracked worse on every seed here,
+  # seeds 0-3, one thread: ATE 3.16 -> 3.77 cm (suites/odometry.yaml).
   tracking: {iters: 10, rays: 1000, border: 20, n_stratified: 16}
   # Tracking on depth alone (the reference weights without the colour term): 7-Scenes' colour comes from a
   # second camera that the data set does not register to depth, so the colour loss pulls the pose toward a
