@@ -127,6 +127,7 @@ def test_the_last_frame_survives_a_checkpoint(room):
     state = model.slam_loop.state_dict()
     resumed = _model(odometry=True)
     resumed.slam_loop.load_state_dict(state)
-    assert resumed.slam_loop.odometry.keyframe == model.slam_loop.odometry.keyframe == 0
-    assert torch.equal(resumed.slam_loop.odometry.points, model.slam_loop.odometry.points)
+    (index, points) = model.slam_loop.odometry.reference
+    (resumed_index, resumed_points) = resumed.slam_loop.odometry.reference
+    assert index == resumed_index == 0 and torch.equal(points, resumed_points)
     assert _model(odometry=False).slam_loop.odometry is None

@@ -25,10 +25,11 @@ class TrackingConfig:
             8.9 cm ATE over 200 frames, these 4.9 cm).
         border: pixels this close to the image edge are never sampled.
         constant_velocity: start from the paper's constant-velocity pose (else the previous pose).
-        odometry: refine that start by point-to-plane ICP of the previous frame's depth onto this frame's
+        odometry: refine that start by point-to-plane ICP of the last keyframe's depth onto this frame's
             (:class:`mute_slam.loops.odometry.DepthOdometry`; beyond the paper). The constant-velocity guess
             carries the last poses' error into the next frame, and tracking's few steps hardly correct it along the
-            direction a wall leaves free, so the error grows; a measured motion carries none of it.
+            direction a wall leaves free, so the error grows; a measured motion carries none of it. Room, seeds
+            0-3: ATE 1.45 -> 0.85 cm; TUM 0.72 -> 0.58; 7-Scenes 3.16 -> 3.77 (``suites/odometry.yaml``).
         lr_decay: the learning rates decay exponentially to this fraction by the last iteration (1 = off).
         outlier_factor: rays whose depth error exceeds this many times the median are left out (reference
             code: 20; 0 = keep all).

@@ -14,7 +14,7 @@ import math
 
 import torch
 
-from mute_slam.geometry import backproject
+from mute_slam.geometry import backproject, rotation_angle
 from mute_slam.place.registration import refine_point_to_plane
 from mute_slam.structures import Camera, Frame
 from mute_slam.trajectory import Trajectory
@@ -29,12 +29,12 @@ MAX_CORRECTION = (0.1, math.radians(10.0))  # metres, radians: ICP moving the gu
 class DepthOdometry:
     """Keeps the last keyframe's depth points; :meth:`pose` registers a frame's depth to them.
 
-    Reads the frames it is given and the keyframe's pose in the trajectory; writes nothing else.
+    Reads the frames it is given and the keyframe's pose in the trajectory; writes nothing else. With concurrency
+    the mapping thread calls :meth:`remember` while tracking calls :meth:`pose`: the keyframe is swapped as one tuple.
     """
 
     def __init__(self) -> None:
-        self.keyframe: int | None = None
-        self.points: torch.Tensor | None = None  # (N, 3) camera-frame points of the keyframe's depth
+        self.reference: tuple[int, torch.Tensor] | None = None  # keyframe index, (N, 3) camera-frame depth points
 
     def remember(self, frame: Frame) -> None:
         """``frame`` became a keyframe: later frames are registered to its depth."""
@@ -45,31 +45,31 @@ class DepthOdometry:
         z = depth[v, u]
         valid = z > 0
         uv = torch.stack([u[valid], v[valid]], dim=-1).float()
-        self.keyframe, self.points = frame.index, backproject(uv, z[valid], camera, torch.eye(4))
+        self.reference = frame.index, backproject(uv, z[valid], camera, torch.eye(4))
 
     def pose(self, frame: Frame, guess: torch.Tensor, trajectory: Trajectory) -> torch.Tensor | None:
         """``frame``'s camera-to-world pose (4, 4) refined from ``guess``; None without a keyframe, when too few
         points pair up, or when ICP moved the guess implausibly far."""
-        if self.points is None or self.points.shape[0] < 6 or self.keyframe not in trajectory.estimated:
+        if self.reference is None or self.reference[1].shape[0] < 6:
             return None
-        keyframe_pose = trajectory.pose(self.keyframe)
+        keyframe, points = self.reference
+        keyframe_pose = trajectory.pose(keyframe)
         depth, camera = _every(frame.depth, frame.camera, max(1, frame.camera.width // WIDTH))
         current_from_keyframe, _, pairs = refine_point_to_plane(
-            self.points, (torch.linalg.inv(guess) @ keyframe_pose).double(), depth, camera, tolerance=TOLERANCE)
-        if pairs < MIN_PAIRS * self.points.shape[0] or not bool(torch.isfinite(current_from_keyframe).all()):
+            points, (torch.linalg.inv(guess) @ keyframe_pose).double(), depth, camera, tolerance=TOLERANCE)
+        if pairs < MIN_PAIRS * points.shape[0] or not bool(torch.isfinite(current_from_keyframe).all()):
             return None
         pose = keyframe_pose @ torch.linalg.inv(current_from_keyframe).to(guess.dtype)
-        correction = torch.linalg.inv(guess) @ pose
-        angle = math.acos(max(-1.0, min(1.0, (float(correction[:3, :3].trace()) - 1) / 2)))
-        if float(correction[:3, 3].norm()) > MAX_CORRECTION[0] or angle > MAX_CORRECTION[1]:
+        if (float((pose[:3, 3] - guess[:3, 3]).norm()) > MAX_CORRECTION[0]
+                or float(rotation_angle(guess, pose)) > MAX_CORRECTION[1]):
             return None
         return pose
 
     def state_dict(self) -> dict:
-        return {"keyframe": self.keyframe, "points": self.points}
+        return {"reference": self.reference}
 
     def load_state_dict(self, state: dict) -> None:
-        self.keyframe, self.points = state.get("keyframe"), state.get("points")
+        self.reference = state.get("reference")
 
 
 def _every(depth: torch.Tensor, camera: Camera, k: int) -> tuple[torch.Tensor, Camera]:
