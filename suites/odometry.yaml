@@ -1,6 +1,7 @@
-# Tracking from the constant-velocity guess (the paper) against the same guess refined by frame-to-frame depth ICP
-# (tracking.odometry), on the demo room with and without sensor noise (about 4-7 minutes a run), the TUM sample
-# (about 2) and the 7-Scenes frames (about 5-10); one thread per run, two at a time.
+# Tracking from the constant-velocity guess (the paper) against the same guess refined by ICP of the last keyframe's
+# depth (tracking.odometry; configs/synthetic.yaml and configs/tum.yaml ship it on since 2026-12-23), on the demo
+# room with and without sensor noise (about 4-7 minutes a run), the TUM sample (about 2) and the 7-Scenes frames
+# (about 5-10); one thread per run, two at a time.
 #   mute-slam benchmark suites/odometry.yaml --out bench/odometry
 name: odometry
 description: >-
@@ -10,6 +11,7 @@ seeds: [0, 1, 2, 3]
 eval: {samples: 50000, depth_views: 20}
 configs:
   - name: constant velocity
+    args: {model.tracking.odometry: false}
   - name: depth odometry
     args: {model.tracking.odometry: true}
 rows:
