@@ -119,7 +119,7 @@ def test_tracking_starts_from_the_measured_motion(exact_room):
     assert sum(misses[True]) < 0.5 * sum(misses[False]), misses
 
 
-def test_the_last_frame_survives_a_checkpoint(room):
+def test_the_keyframe_survives_a_checkpoint(room):
     """The loop's state holds the keyframe's points, so a resumed run's first guess is the same."""
     model = _model(odometry=True)
     for index in range(3):

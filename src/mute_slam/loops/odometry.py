@@ -14,7 +14,7 @@ import math
 
 import torch
 
-from mute_slam.geometry import backproject, rotation_angle
+from mute_slam.geometry import backproject, pose_gap
 from mute_slam.place.registration import refine_point_to_plane
 from mute_slam.structures import Camera, Frame
 from mute_slam.trajectory import Trajectory
@@ -23,7 +23,7 @@ POINTS = 5000  # about this many of the keyframe's depth pixels, on a regular gr
 WIDTH = 320  # the current frame's depth is read at about this width (every k-th pixel): 4x less work at 640x480
 TOLERANCE = 1e-5  # ICP stops once a step moves less than 10 micrometres (or microradians)
 MIN_PAIRS = 0.25  # of the keyframe's points, at least this fraction must find a partner, else the guess stands
-MAX_CORRECTION = (0.1, math.radians(10.0))  # metres, radians: ICP moving the guess further has slipped
+MAX_CORRECTION = (0.1, 10.0)  # metres, degrees: ICP moving the guess further has slipped
 
 
 class DepthOdometry:
@@ -60,10 +60,8 @@ class DepthOdometry:
         if pairs < MIN_PAIRS * points.shape[0] or not bool(torch.isfinite(current_from_keyframe).all()):
             return None
         pose = keyframe_pose @ torch.linalg.inv(current_from_keyframe).to(guess.dtype)
-        if (float((pose[:3, 3] - guess[:3, 3]).norm()) > MAX_CORRECTION[0]
-                or float(rotation_angle(guess, pose)) > MAX_CORRECTION[1]):
-            return None
-        return pose
+        metres, degrees = pose_gap(guess, pose)
+        return None if metres > MAX_CORRECTION[0] or degrees > MAX_CORRECTION[1] else pose
 
     def state_dict(self) -> dict:
         return {"reference": self.reference}

@@ -157,10 +157,9 @@ class SLAMLoop:
             state.trajectory.record(frame, frame.pose.clone())
             return
         pose = self.initial_pose(state, frame)
-        if not first and self.odometry is not None:
-            measured = self.odometry.pose(frame, pose, state.trajectory)
-            pose = pose if measured is None else measured
         if not first:
+            measured = None if self.odometry is None else self.odometry.pose(frame, pose, state.trajectory)
+            pose = pose if measured is None else measured
             hooks.on_tracking_start(frame)
             self.tracking.setup(scene, self.tracking_objective, frame, pose, generator,
                                 no_velocity=len(state.trajectory) == 1)
