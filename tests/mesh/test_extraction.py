@@ -6,6 +6,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 import torch
+import trimesh
 
 from mute_slam.mesh import extract_mesh
 from mute_slam.mesh.extraction import whole_cubes
@@ -42,8 +43,8 @@ def test_plane_is_meshed_once_across_overlapping_submaps(system):
     vertices = mesh.merged.vertices
     assert len(mesh.merged.faces) > 500
     assert np.abs(vertices[:, 2] - WALL_Z).max() < 1e-4
-    # Within both boxes (x, y in [-1, 1]): about the 2 m x 2 m of wall they cover, less a voxel-wide border.
-    assert 3.3 < mesh.merged.area < 4.0
+    # Within both boxes (x, y in [-1, 1]): the whole 2 m x 2 m of wall they cover, up to its edges.
+    assert np.isclose(mesh.merged.area, 4.0)
     assert np.all(np.abs(vertices[:, :2]) <= 1.0 + 1e-6)
     # No duplicate faces or vertices where the boxes overlap.
     assert len(np.unique(np.sort(mesh.merged.faces, axis=1), axis=0)) == len(mesh.merged.faces)
@@ -75,10 +76,26 @@ def test_whole_cubes_needs_all_eight_corners():
     known = torch.ones(4, 4, 4, dtype=torch.bool)
     known[2, 2, 2] = False
     cubes = whole_cubes(known)
-    assert not cubes[3].any() and not cubes[:, 3].any() and not cubes[:, :, 3].any()  # no cube beyond the grid
-    for corner in [(1, 1, 1), (2, 2, 2), (1, 2, 1), (2, 1, 2)]:
+    assert not cubes[0].any() and not cubes[:, 0].any() and not cubes[:, :, 0].any()  # named by the highest corner
+    for corner in [(2, 2, 2), (3, 3, 3), (2, 3, 2), (3, 2, 3)]:
         assert not cubes[corner]  # every cube touching the unknown node
-    assert cubes[0, 0, 0] and int(cubes.sum()) == 27 - 8
+    assert cubes[1, 1, 1] and int(cubes.sum()) == 27 - 8
+
+
+def test_marching_cubes_meshes_every_whole_cube_and_nothing_next_to_an_unknown_node():
+    """scikit-image names a masked cube by its highest corner: the mask must let through the cubes between
+    known nodes, up to the last known plane, and none that reaches an unknown node, where the filler value (1)
+    next to negative TSDF would make a false wall."""
+    from skimage.measure import marching_cubes
+
+    grid = torch.stack(torch.meshgrid(*[torch.arange(n, dtype=torch.float32) for n in (8, 6, 6)], indexing="ij"), -1)
+    tsdf = (2.5 - grid[..., 2]).clamp(-1, 1)  # a plane at z = 2.5
+    known = (grid[..., 0] >= 2) & (grid[..., 0] <= 6)
+    volume = torch.where(known, tsdf, torch.ones(()))
+    verts, faces, _, _ = marching_cubes(volume.numpy(), level=0.0, mask=whole_cubes(known).numpy())
+    assert np.allclose(verts[:, 2], 2.5)  # no false wall at the unknown planes x = 0, 1 and 7
+    assert verts[:, 0].min() == 2 and verts[:, 0].max() == 6  # and no whole cube left out
+    assert np.isclose(trimesh.Trimesh(verts, faces).area, 4 * 5)
 
 
 def ghost_field(x: torch.Tensor):
@@ -139,3 +156,33 @@ def test_observed_volume_is_the_cube_dilation_of_the_points(radius):
     reach = max(2, int(-(-radius // voxel)))
     expected = torch.nn.functional.max_pool3d(grid[None, None], 2 * reach + 1, stride=1, padding=reach)[0, 0] > 0
     assert torch.equal(observed_volume(points, origin, voxel, shape, radius), expected)
+
+
+def test_slabs_give_the_mesh_of_one_call_over_the_whole_grid():
+    """Against a second implementation: one marching-cubes call over the whole masked grid. A bumpy field with
+    ambiguous cubes and unknown nodes; slabs of 3 node planes put 6 seams through it."""
+    from skimage.measure import marching_cubes
+
+    from mute_slam.mesh.extraction import slab_marching_cubes
+
+    shape = (19, 11, 13)
+    generator = torch.Generator().manual_seed(0)
+    grid = torch.stack(torch.meshgrid(*[torch.arange(n, dtype=torch.float32) for n in shape], indexing="ij"), -1)
+    tsdf = (torch.sin(grid[..., 0] * 0.9) + torch.cos(grid[..., 1] * 0.7) + 0.3 * torch.randn(shape, generator=generator)
+            - grid[..., 2] * 0.1 + 0.5).clamp(-1, 1)
+    known = torch.rand(shape, generator=generator) > 0.1
+    volume = torch.where(known, tsdf, torch.ones(()))
+    verts, faces, _, _ = marching_cubes(volume.numpy(), level=0.0, mask=whole_cubes(known).numpy())
+    linear = known.reshape(-1).nonzero()[:, 0]
+    slab_verts, slab_faces = slab_marching_cubes(linear, tsdf.reshape(-1)[linear], shape, slab=2)
+    assert len(faces) > 300
+    assert len(slab_verts) == len(np.unique(verts, axis=0))  # the seams' vertices merged, none lost
+
+    # The same faces: every centroid of one within 1e-4 voxels of one of the other (Lewiner's interior vertices
+    # come out a few float32 ulps apart), the same count and area.
+    from scipy.spatial import cKDTree
+
+    ours, theirs = verts[faces].mean(1), slab_verts[slab_faces].mean(1)
+    assert len(ours) == len(theirs)
+    assert cKDTree(ours).query(theirs)[0].max() < 1e-4 and cKDTree(theirs).query(ours)[0].max() < 1e-4
+    assert np.isclose(trimesh.Trimesh(verts, faces).area, trimesh.Trimesh(slab_verts, slab_faces).area)

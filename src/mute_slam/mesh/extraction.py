@@ -15,8 +15,10 @@ import trimesh
 
 from mute_slam.errors import DataError
 from mute_slam.map.scene import Scene
-from mute_slam.mesh.observed import in_some_frustum, keyframe_points, observed_volume, viewers
+from mute_slam.mesh.observed import in_some_frustum, keyframe_points, observed_nodes, viewers
 from mute_slam.state import SLAMState
+
+SLAB = 64  # grid nodes along x per marching-cubes call: memory follows a slab, not the sub-maps' whole box
 
 
 @dataclass
@@ -44,16 +46,50 @@ def _query(scene: Scene, points: torch.Tensor, chunk: int, colour: bool) -> torc
 
 
 def whole_cubes(known: torch.Tensor) -> torch.Tensor:
-    """Cubes (named by their lowest corner, as scikit-image's ``mask`` is read) whose 8 corners are all known:
-    a cube with an unknown corner would put a false surface between real TSDF and the filler value."""
+    """Cubes whose 8 corners are all known, as scikit-image's ``mask`` names them: by their highest corner
+    (``mask[i, j, k]`` lets the cube from (i-1, j-1, k-1) to (i, j, k) through). A cube with an unknown corner
+    would put a false surface between real TSDF and the filler value."""
     cubes = torch.zeros_like(known)
-    inner = known[:-1, :-1, :-1].clone()
+    inner = known[1:, 1:, 1:].clone()
     for dx in (0, 1):
         for dy in (0, 1):
             for dz in (0, 1):
                 inner &= known[dx : dx + known.shape[0] - 1, dy : dy + known.shape[1] - 1, dz : dz + known.shape[2] - 1]
-    cubes[:-1, :-1, :-1] = inner
+    cubes[1:, 1:, 1:] = inner
     return cubes
+
+
+def slab_marching_cubes(linear: torch.Tensor, tsdf: torch.Tensor, shape: tuple[int, int, int],
+                        slab: int = SLAB) -> tuple[np.ndarray, np.ndarray]:
+    """Vertices (in grid units) and faces of the zero level set through the known nodes (``linear``: sorted
+    row-major indices into ``shape``, with their ``tsdf``), one slab of ``slab`` + 1 node planes along x at a
+    time. Neighbouring slabs share a plane, on which both compute the same vertices from the same two node
+    values; those are merged, so the mesh is the one a single call over the whole grid gives, while the dense
+    volume scikit-image needs is a slab's, not the whole box's (at 1 cm a room's box holds 300 M nodes)."""
+    from skimage.measure import marching_cubes
+
+    plane = shape[1] * shape[2]
+    x = linear // plane
+    vertices, faces, count = [], [], 0
+    for start in range(0, shape[0] - 1 if min(shape) >= 2 else 0, slab):
+        stop = min(start + slab, shape[0] - 1)
+        chosen = (x >= start) & (x <= stop)
+        local = linear[chosen] - start * plane
+        size = (stop - start + 1, shape[1], shape[2])
+        volume, known = torch.ones(size), torch.zeros(size, dtype=torch.bool)
+        volume.view(-1)[local], known.view(-1)[local] = tsdf[chosen], True
+        mask = whole_cubes(known)
+        if not (volume.min() < 0 < volume.max()) or not bool(mask.any()):
+            continue
+        verts, tris, _, _ = marching_cubes(volume.numpy(), level=0.0, mask=mask.numpy())
+        verts[:, 0] += start
+        vertices.append(verts)
+        faces.append(tris + count)
+        count += len(verts)
+    if not faces:
+        return np.zeros((0, 3)), np.zeros((0, 3), dtype=np.int64)
+    vertices, inverse = np.unique(np.concatenate(vertices), axis=0, return_inverse=True)
+    return vertices, inverse.reshape(-1)[np.concatenate(faces)]
 
 
 def facing_faces(verts: np.ndarray, faces: np.ndarray, seen: torch.Tensor, keyframes, trajectory) -> np.ndarray:
@@ -71,7 +107,7 @@ def facing_faces(verts: np.ndarray, faces: np.ndarray, seen: torch.Tensor, keyfr
 
 
 def extract_mesh(state: SLAMState, voxel: float = 0.02, observed_radius: float | None = None,
-                 chunk: int = 65536, ghosts: str = "keep") -> MapMesh:
+                 chunk: int = 65536, ghosts: str = "keep", slab: int = SLAB) -> MapMesh:
     """Mesh the zero level set of the state's TSDF where its keyframes observed the scene.
 
     Args:
@@ -85,9 +121,8 @@ def extract_mesh(state: SLAMState, voxel: float = 0.02, observed_radius: float |
             1.53 -> 0.65 cm), but a tracked map is displaced by the trajectory's error, and where a ghost sheet
             then lies nearer the true surface than the surface does, dropping it costs completion (the demo:
             ratio < 5 cm 98.2 -> 95.8 %), so meshes keep them unless asked.
+        slab: grid nodes along x per marching-cubes call (:func:`slab_marching_cubes`).
     """
-    from skimage.measure import marching_cubes
-
     scene, keyframes, trajectory = state.scene, state.keyframes, state.trajectory
     if ghosts not in ("drop", "keep"):
         raise DataError(f"ghosts must be 'drop' or 'keep', got {ghosts!r}")
@@ -102,20 +137,15 @@ def extract_mesh(state: SLAMState, voxel: float = 0.02, observed_radius: float |
         # truncation, 96 % with half).
         radius = observed_radius or scene.renderer.truncation / 2
         seen = keyframe_points(keyframes, trajectory)
-        observed = observed_volume(seen, origin, voxel, shape, radius)
-        nodes = observed.nonzero()
-        points = origin + voxel * nodes.float()
+        linear = observed_nodes(seen, origin, voxel, shape, radius)
+        strides = torch.tensor([shape[1] * shape[2], shape[2], 1])
+        points = origin + voxel * ((linear[:, None] // strides) % torch.tensor(shape)).float()
         inside = (scene.multimap.route(points) >= 0) & in_some_frustum(points, keyframes, trajectory)
-        nodes, points = nodes[inside], points[inside]
-        volume = torch.ones(shape)
-        volume[nodes[:, 0], nodes[:, 1], nodes[:, 2]] = _query(scene, points, chunk, colour=False).cpu()
-        known = torch.zeros(shape, dtype=torch.bool)
-        known[nodes[:, 0], nodes[:, 1], nodes[:, 2]] = True
-        mask = whole_cubes(known)
-        if not (volume.min() < 0 < volume.max()) or min(shape) < 2:
+        linear, points = linear[inside], points[inside]
+        verts, faces = slab_marching_cubes(linear, _query(scene, points, chunk, colour=False).cpu(), shape, slab)
+        if not len(faces):
             return MapMesh(trimesh.Trimesh(), {})
-        verts, faces, _, _ = marching_cubes(volume.numpy(), level=0.0, spacing=(voxel,) * 3, mask=mask.numpy())
-        verts = verts + origin.numpy()
+        verts = origin.numpy() + voxel * verts
         if ghosts == "drop":
             faces = facing_faces(verts, faces, seen, keyframes, trajectory)
             used = np.unique(faces)

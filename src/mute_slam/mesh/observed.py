@@ -42,14 +42,14 @@ def in_some_frustum(points: torch.Tensor, keyframes, trajectory, chunk: int = 26
     return seen
 
 
-def observed_volume(points: torch.Tensor, origin: torch.Tensor, voxel: float, shape: tuple[int, int, int],
-                    radius: float) -> torch.Tensor:
-    """(X, Y, Z) bool grid: True within ``radius`` (Chebyshev, in voxels rounded up, at least 2) of any of
-    ``points`` (2 voxels keep whole marching cubes around a surface).
+def observed_nodes(points: torch.Tensor, origin: torch.Tensor, voxel: float, shape: tuple[int, int, int],
+                   radius: float) -> torch.Tensor:
+    """Sorted linear indices (row-major in ``shape``) of the grid nodes within ``radius`` (Chebyshev, in voxels
+    rounded up, at least 2) of any of ``points`` (2 voxels keep whole marching cubes around a surface).
 
     Grid node (i, j, k) sits at ``origin + voxel * (i, j, k)``. The cube is grown one axis at a time over the
     occupied voxels only: the cost follows the surface's voxels, not the volume's (a max-pool over a whole
-    single-map box took 23 s).
+    single-map box took 23 s), and no grid of the whole volume is made (at 1 cm a room's is 300 M nodes).
     """
     size = torch.tensor(shape)
     index = torch.round((points - origin) / voxel).long()
@@ -62,8 +62,13 @@ def observed_volume(points: torch.Tensor, origin: torch.Tensor, voxel: float, sh
         coordinate = (linear // stride) % shape[axis]
         moved = coordinate[:, None] + offsets
         keep = (moved >= 0) & (moved < shape[axis])
-        linear = (linear[:, None] + offsets * stride)[keep]
-        linear = torch.unique(linear) if axis < 2 else linear
+        linear = torch.unique((linear[:, None] + offsets * stride)[keep])
+    return linear
+
+
+def observed_volume(points: torch.Tensor, origin: torch.Tensor, voxel: float, shape: tuple[int, int, int],
+                    radius: float) -> torch.Tensor:
+    """(X, Y, Z) bool grid of :func:`observed_nodes`."""
     grid = torch.zeros(shape, dtype=torch.bool)
-    grid.view(-1)[linear] = True
+    grid.view(-1)[observed_nodes(points, origin, voxel, shape, radius)] = True
     return grid
