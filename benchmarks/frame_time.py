@@ -61,6 +61,8 @@ VARIANTS: dict[str, dict] = {
     "mapping_stratified_16": {"mapping": {"n_stratified": 16}},
     "color_where_weighted": {"renderer": {"init_args": {"color_min_weight": 1e-4}}},  # colour where weight >= 1e-4
     "color_everywhere": {"renderer": {"init_args": {"color_min_weight": 0.0}}},  # colour at every sample
+    "far_bounds": {"_top": {"submaps": {"depth_factor": 1.2}}},  # sub-map boxes over the rays' far bounds
+    "surface_points": {"_top": {"submaps": {"depth_factor": 1.0}}},  # ... over the surface points (the paper)
 }
 
 # Op categories of the profile, by op-name fragment (first match wins), self CPU time.
@@ -122,8 +124,10 @@ def merge(base: dict, overrides: dict) -> dict:
 
 
 def variant_config(config: dict, variant: dict) -> dict:
-    """The config with a variant's overrides merged into ``model``."""
-    return merge(config, {"model": {k: v for k, v in variant.items() if not k.startswith("_")}})
+    """The config with a variant's overrides merged into ``model`` (and its ``_top`` ones at the top level, where
+    the ``submaps:`` and ``keyframes:`` sections are)."""
+    return merge(config, {"model": {k: v for k, v in variant.items() if not k.startswith("_")},
+                          **variant.get("_top", {})})
 
 
 def apply_switches(variant: dict) -> None:

@@ -16,8 +16,9 @@ trainer:
     init_args: {save_dir: runs, name: replica}
   callbacks:
     - class_path: mute_slam.callbacks.FrameProgressBar
+    # The final mesh at 1 cm, the reference code's Replica resolution (eval_recon's protocol).
     - class_path: mute_slam.callbacks.MeshCheckpoint
-      init_args: {every: 0, voxel: 0.02}
+      init_args: {every: 0, voxel: 0.01}
     - class_path: mute_slam.callbacks.FrameCheckpoint
       init_args: {every: 10}
     - class_path: mute_slam.callbacks.TensorBoardMonitor

@@ -20,8 +20,10 @@ trainer:
     init_args: {save_dir: runs, name: synthetic}
   callbacks:
     - class_path: mute_slam.callbacks.FrameProgressBar
+    # The final mesh at 1 cm, the reference code's Replica resolution: exact depth, seeds 0-3 (suites/odometry.yaml,
+    # far bounds, meshed again): Depth L1 4.40 -> 4.08 cm, 2.51 -> 1.99 over observed ground truth; meshing 8 -> 14 s.
     - class_path: mute_slam.callbacks.MeshCheckpoint
-      init_args: {every: 0, voxel: 0.02}
+      init_args: {every: 0, voxel: 0.01}
     - class_path: mute_slam.callbacks.FrameCheckpoint
       init_args: {every: 10}
     - class_path: mute_slam.callbacks.TensorBoardMonitor
@@ -64,7 +66,12 @@ model:
       init_args: {mid_weight: 200.0, tail_weight: 10.0}
   mapping: {every: 5, iters: 20, rays: 2000, window: 20, first_iters: 100, lr_pose: 2.0e-4}
   bundle_adjustment: {enabled: true, every: 20, keyframes: 40, iters: 10, rays: 4000}
-submaps: {threshold: 0.25, expand: 1.5}
+# Sub-map boxes over the rays' far bounds (1.2 x depth; the paper counts surface points): a wall on a box's face
+# otherwise has its rays dropped by the ray filter and its TSDF band outside every box, so it is never learned and
+# meshes as a hole. Seeds 0-3, one thread (suites/odometry.yaml, depth odometry, meshes at 2 cm): exact depth ATE
+# 0.89 -> 0.83 cm, completion 1.74 -> 1.41 cm, ratio 95.8 -> 97.4 %, Depth L1 7.20 -> 4.40 cm; with noise
+# 0.85 -> 0.90 cm, 1.51 -> 1.55 cm, 97.0 -> 97.0 %, 5.12 -> 5.02 cm (even); 0.884 -> 0.898 s/frame.
+submaps: {threshold: 0.25, expand: 1.5, depth_factor: 1.2}
 keyframes: {every: 5}
 data:
   class_path: mute_slam.data.SyntheticDataModule

@@ -117,10 +117,9 @@ def extract_mesh(state: SLAMState, voxel: float = 0.02, observed_radius: float |
             frustum.
         chunk: points per field query.
         ghosts: ``drop`` the faces that face away from the cameras that saw the surface (:func:`facing_faces`)
-            or ``keep`` them. Dropping is exact with exact poses (synthetic room, ground-truth poses: accuracy
-            1.53 -> 0.65 cm), but a tracked map is displaced by the trajectory's error, and where a ghost sheet
-            then lies nearer the true surface than the surface does, dropping it costs completion (the demo:
-            ratio < 5 cm 98.2 -> 95.8 %), so meshes keep them unless asked.
+            or ``keep`` them. Since the cube mask reads as scikit-image does (:func:`whole_cubes`) such faces
+            are about 1 % of a mesh's area (synthetic room, ground-truth poses, exact depth: 27.9 -> 27.6 m2,
+            accuracy 0.65 -> 0.64 cm, ratio < 5 cm 98.35 -> 98.22 %), so meshes keep them unless asked.
         slab: grid nodes along x per marching-cubes call (:func:`slab_marching_cubes`).
     """
     scene, keyframes, trajectory = state.scene, state.keyframes, state.trajectory
