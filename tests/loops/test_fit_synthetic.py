@@ -11,6 +11,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 import trimesh
+import yaml
 
 from conftest import REPO
 from mute_slam.data import SyntheticDataset
@@ -152,8 +153,10 @@ def test_tensorboard_frame_panel_is_six_labelled_tiles_with_colour_bars(run):
 def test_mesh_command_rebuilds_the_map_from_the_last_checkpoint(run, tmp_path):
     folder, _ = run
     out = tmp_path / "from_ckpt.ply"
+    callbacks = yaml.safe_load((folder / "config.yaml").read_text())["trainer"]["callbacks"]
+    voxel = next(c["init_args"]["voxel"] for c in callbacks if c["class_path"].endswith("MeshCheckpoint"))
     done = subprocess.run([sys.executable, "-m", "mute_slam.cli", "mesh", "--ckpt",
-                           str(folder / "checkpoints" / "last.ckpt"), "--voxel", "0.02", "--out", str(out)],
+                           str(folder / "checkpoints" / "last.ckpt"), "--voxel", str(voxel), "--out", str(out)],
                           capture_output=True, text=True, check=False)
     assert done.returncode == 0, done.stderr[-3000:]
     rebuilt = trimesh.load(out, process=False)
