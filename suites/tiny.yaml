@@ -13,5 +13,8 @@ model:
   mapping: {iters: 5, rays: 500, first_iters: 30}
   bundle_adjustment: {every: 4, iters: 3, rays: 500, min_keyframes: 2}
 keyframes: {every: 2}
+# The paper's boxes (surface points), not configs/synthetic.yaml's far bounds: over the larger far-bound box the
+# w/o tri-plane map of seed 1 learns no surface in 8 frames at these budgets (no negative TSDF: an empty mesh).
+submaps: {depth_factor: 1.0}
 data:
   init_args: {frames: 8, width: 80, height: 60}
