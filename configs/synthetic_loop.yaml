@@ -39,7 +39,10 @@ model:
     # beta starts at 25, not the reference code's 10: at CPU iteration budgets beta 10 leaves a 2 cm
     # rendered-depth bias (measured on the synthetic room) that tracking inherits.
     init_args: {n_stratified: 32, n_surface: 8, truncation: 0.06, beta: 25.0}
-  tracking: {iters: 10, rays: 1000, n_stratified: 16}
+  # Tracking starts from the constant-velocity guess refined by depth odometry (as configs/synthetic.yaml): one thread,
+  # loop closure on, seeds 0 / 1 / 2: ATE 2.81 / 4.83 / 2.49 -> 1.32 / 0.95 / 0.86 cm (loops closed 1 / 1 / 1 ->
+  # 1 / 1 / 0). With the drift gone, loop closure has little left to correct on this path.
+  tracking: {iters: 10, rays: 1000, n_stratified: 16, odometry: true}
   # Tracking at mapping's weights, as configs/synthetic.yaml (its comment has the room's figures): on this path,
   # one thread, seed 0 (suites/tracking_weights.yaml), ATE 4.37 -> 2.81 cm, mesh accuracy / completion 3.30 / 3.41
   # -> 3.11 / 3.07 cm (the reference weights' run closed its loop, this one none).
