@@ -18,6 +18,7 @@ from mute_slam.data import SyntheticDataset
 from mute_slam.evaluation import observing_views
 from mute_slam.metrics import absolute_trajectory_error
 from mute_slam.metrics.culling import seen_vertices
+from mute_slam.runtime import ieee_denormals
 from mute_slam.trajectory_io import read_tum
 
 FRAMES = 12
@@ -66,7 +67,8 @@ def test_final_mesh_is_close_to_ground_truth_and_only_where_observed(run):
     gt = trimesh.load(gt_path, process=False)
     assert len(mesh.faces) > 1000 and mesh.visual.vertex_colors.shape == (len(mesh.vertices), 4)
     points = mesh.vertices[np.random.default_rng(0).choice(len(mesh.vertices), 3000, replace=False)]
-    distance = trimesh.proximity.closest_point(gt, points)[1]
+    with ieee_denormals():  # trimesh's nearest-point search can crash under flush-to-zero, as cKDTree does
+        distance = trimesh.proximity.closest_point(gt, points)[1]
     assert distance.mean() < 0.03 and np.median(distance) < 0.01
     # No face outside every camera's frustum, and nearly all seen (not more than 10 cm behind the measured
     # depth); the few others are occluded surface next to seen surface (behind a box, say).

@@ -13,7 +13,9 @@ import torch
 import trimesh
 
 from mute_slam.data import ReplicaDataset, SyntheticDataset
-from mute_slam.synthetic.sequence import SequenceSpec, render_sequence, write_sequence
+from mute_slam.runtime import ieee_denormals
+from mute_slam.synthetic.scene import build_scene
+from mute_slam.synthetic.sequence import MESH_VERSION, SequenceSpec, mesh_is_current, render_sequence, write_sequence
 
 SMALL = SequenceSpec("room", frames=4, width=64, height=48, seed=3, noise=True)
 
@@ -66,6 +68,20 @@ def test_synthetic_dataset_is_cached(tmp_path):
     assert len(second) == 2 and second[1].pose is not None
 
 
+def test_a_cached_sequence_with_an_older_ground_truth_gets_the_current_mesh_only(tmp_path):
+    first = SyntheticDataset("room", frames=2, width=32, height=24, root=tmp_path)
+    description = json.loads((first.root / "sequence.json").read_text())
+    assert description["mesh_version"] == MESH_VERSION
+    del description["mesh_version"]  # as an older version wrote it, with its mesh
+    (first.root / "sequence.json").write_text(json.dumps(description))
+    (first.root / "mesh.ply").write_bytes(trimesh.creation.box().export(file_type="ply"))
+    frame = (first.root / "results" / "frame000000.jpg").stat().st_mtime_ns
+    second = SyntheticDataset("room", frames=2, width=32, height=24, root=tmp_path)
+    mesh = trimesh.load(second.gt_mesh_path)
+    assert abs(mesh.area - build_scene("room", 0).mesh().area) < 1e-6 and mesh_is_current(second.root)
+    assert (second.root / "results" / "frame000000.jpg").stat().st_mtime_ns == frame  # frames not rendered again
+
+
 def _independent_replica_points(folder, every=10):
     """Back-projected world points of a Replica-layout folder, read with nothing but OpenCV and NumPy."""
     cam = json.loads((folder / "cam_params.json").read_text())["camera"]
@@ -90,7 +106,8 @@ def test_synth_command_output_lands_on_its_gt_mesh(tmp_path):
     points = _independent_replica_points(out)
     sample = points[np.random.default_rng(0).choice(len(points), 3000, replace=False)]
     mesh = trimesh.load(out / "mesh.ply")
-    _, distance, _ = trimesh.proximity.closest_point(mesh, sample)
+    with ieee_denormals():  # trimesh's nearest-point search can crash under flush-to-zero, as cKDTree does
+        _, distance, _ = trimesh.proximity.closest_point(mesh, sample)
     # Sensor noise is on (std ~1-10 mm over 1-4 m): the bulk lies within a centimetre of the surface.
     assert np.median(distance) < 0.005 and np.quantile(distance, 0.95) < 0.03
 

@@ -8,7 +8,7 @@ from typing import Literal
 
 from mute_slam.data.replica import ReplicaDataset
 from mute_slam.native import cache_root
-from mute_slam.synthetic.sequence import SequenceSpec, write_sequence
+from mute_slam.synthetic.sequence import SequenceSpec, mesh_is_current, write_ground_truth_mesh, write_sequence
 
 
 def synthetic_cache_dir() -> Path:
@@ -16,13 +16,16 @@ def synthetic_cache_dir() -> Path:
 
 
 def _render_once(spec: SequenceSpec, folder: Path) -> None:
-    """Render the sequence unless another process (a parallel benchmark run) has just done it: writers take
-    turns on a lock file, and a finished folder is never replaced while somebody reads it."""
+    """Render the sequence (or only its ground-truth mesh, when an older version wrote it) unless another
+    process (a parallel benchmark run) has just done it: writers take turns on a lock file, and a finished
+    folder is never replaced while somebody reads it."""
     folder.parent.mkdir(parents=True, exist_ok=True)
     with open(folder.with_name(f".{folder.name}.lock"), "w") as lock:
         fcntl.flock(lock, fcntl.LOCK_EX)
         if not (folder / "sequence.json").is_file():
             write_sequence(spec, folder, overwrite=True)  # replaces an incomplete folder only
+        elif not mesh_is_current(folder):
+            write_ground_truth_mesh(spec, folder)
 
 
 class SyntheticDataset(ReplicaDataset):
@@ -60,6 +63,6 @@ class SyntheticDataset(ReplicaDataset):
     ) -> None:
         self.spec = SequenceSpec(scene, frames, width, height, seed, noise, path)
         folder = Path(root or synthetic_cache_dir()) / self.spec.key()
-        if not (folder / "sequence.json").is_file():
+        if not (folder / "sequence.json").is_file() or not mesh_is_current(folder):
             _render_once(self.spec, folder)
         super().__init__(folder, stride=stride, max_frames=max_frames, resize=resize, crop_edge=crop_edge)

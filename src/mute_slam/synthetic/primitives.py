@@ -14,6 +14,11 @@ import torch
 _INF = float("inf")
 
 
+def _nearest(distances: torch.Tensor) -> torch.Tensor:
+    """(N,) the smallest of (N, K) distances; infinite where there are no primitives."""
+    return distances.min(dim=1).values if distances.shape[1] else torch.full(distances.shape[:1], _INF)
+
+
 @dataclass
 class Hits:
     """First hits of R rays: parameter t (inf = miss), unit normal and primitive index (-1 = miss)."""
@@ -84,13 +89,13 @@ class Boxes:
 
     def sdf(self, points: torch.Tensor) -> torch.Tensor:
         """(N,) signed distance to the nearest box."""
-        if not len(self):
-            return torch.full(points.shape[:1], _INF)
+        return _nearest(self.distances(points))
+
+    def distances(self, points: torch.Tensor) -> torch.Tensor:
+        """(N, B) signed distance to each box."""
         centre, half = (self.lo + self.hi) / 2, (self.hi - self.lo) / 2
         q = (points[:, None] - centre[None]).abs() - half[None]
-        outside = q.clamp_min(0).norm(dim=-1)
-        inside = q.max(dim=-1).values.clamp_max(0)
-        return (outside + inside).min(dim=1).values
+        return q.clamp_min(0).norm(dim=-1) + q.max(dim=-1).values.clamp_max(0)
 
     def meshes(self) -> list:
         import trimesh
@@ -161,13 +166,15 @@ class Cylinders:
         return hits
 
     def sdf(self, points: torch.Tensor) -> torch.Tensor:
-        if not len(self):
-            return torch.full(points.shape[:1], _INF)
+        return _nearest(self.distances(points))
+
+    def distances(self, points: torch.Tensor) -> torch.Tensor:
+        """(N, C) signed distance to each cylinder."""
         radial = (points[:, None, :2] - self.centre[None]).norm(dim=-1) - self.radius[None]
         mid, half = self.z.mean(-1), (self.z[:, 1] - self.z[:, 0]) / 2
         axial = (points[:, None, 2] - mid[None]).abs() - half[None]
         q = torch.stack([radial, axial], dim=-1)
-        return (q.clamp_min(0).norm(dim=-1) + q.max(dim=-1).values.clamp_max(0)).min(dim=1).values
+        return q.clamp_min(0).norm(dim=-1) + q.max(dim=-1).values.clamp_max(0)
 
     def meshes(self) -> list:
         import trimesh
@@ -219,9 +226,11 @@ class Spheres:
         return hits
 
     def sdf(self, points: torch.Tensor) -> torch.Tensor:
-        if not len(self):
-            return torch.full(points.shape[:1], _INF)
-        return ((points[:, None] - self.centre[None]).norm(dim=-1) - self.radius[None]).min(dim=1).values
+        return _nearest(self.distances(points))
+
+    def distances(self, points: torch.Tensor) -> torch.Tensor:
+        """(N, S) signed distance to each sphere."""
+        return (points[:, None] - self.centre[None]).norm(dim=-1) - self.radius[None]
 
     def meshes(self) -> list:
         import trimesh

@@ -16,6 +16,7 @@ import torch
 
 from mute_slam import native
 from mute_slam.errors import DataError
+from mute_slam.synthetic.outer_surface import box_faces, outer_triangles
 from mute_slam.synthetic.primitives import Boxes, Cylinders, Hits, Spheres
 from mute_slam.synthetic.texture import Material, pack_materials
 
@@ -120,19 +121,37 @@ class Scene:
         """(N,) signed distance from points (N, 3) to the nearest solid (negative inside one)."""
         return torch.stack([group.sdf(points) for group, _ in self._groups()]).min(dim=0).values
 
+    def distances(self, points: torch.Tensor) -> torch.Tensor:
+        """(N, P) signed distance from points (N, 3) to each solid, in material order."""
+        return torch.cat([group.distances(points) for group, _ in self._groups()], dim=1)
+
     def mesh(self):
-        """The ground-truth surface as one ``trimesh.Trimesh`` with per-face base colours."""
+        """The ground-truth surface as one ``trimesh.Trimesh`` with per-face base colours: the surface of the
+        union of the solids, without the faces one solid hides inside another (see
+        :mod:`mute_slam.synthetic.outer_surface`)."""
         import trimesh
 
-        parts, colours = [], []
+        aabbs = torch.cat([group.aabbs() for group, _ in self._groups()]).double().numpy()
+        solids = np.arange(len(aabbs))
+        boxes = solids < len(self.boxes)
+        lo, hi = self.boxes.lo.double().numpy(), self.boxes.hi.double().numpy()
+        triangles, colours = [], []
         for group, offset in self._groups():
             for k, part in enumerate(group.meshes()):
-                parts.append(part)
+                solid = offset + k
+                if solid < len(self.boxes):  # boxes against boxes exactly, then against the curved solids
+                    faces, others = box_faces(lo, hi, solid), ~boxes
+                else:
+                    faces, others = part.triangles, solids != solid
+                normals = np.cross(faces[:, 1] - faces[:, 0], faces[:, 2] - faces[:, 0])
+                normals /= np.linalg.norm(normals, axis=1, keepdims=True)
+                outer = outer_triangles(faces, normals, others, self.distances, aabbs)
+                triangles.append(outer)
                 rgb = np.asarray(self.materials[offset + k].colour) * 255
-                colours.append(np.tile(np.append(rgb, 255).astype(np.uint8), (len(part.faces), 1)))
-        mesh = trimesh.util.concatenate(parts)
-        mesh.visual.face_colors = np.concatenate(colours)
-        return mesh
+                colours.append(np.tile(np.append(rgb, 255).astype(np.uint8), (len(outer), 1)))
+        soup = np.concatenate(triangles)
+        return trimesh.Trimesh(soup.reshape(-1, 3), np.arange(len(soup) * 3).reshape(-1, 3),
+                               face_colors=np.concatenate(colours), process=True)
 
 
 def _projected_rectangles(boxes: torch.Tensor, rotation, centre, camera) -> torch.Tensor:

@@ -11,7 +11,7 @@ from pathlib import Path
 import numpy as np
 import torch
 
-from mute_slam.atomic import temporary_folder
+from mute_slam.atomic import atomic_write, atomic_write_text, temporary_folder
 from mute_slam.structures import Camera
 from mute_slam.synthetic.render import DEFAULT_CAMERA, render_frame
 from mute_slam.synthetic.scene import build_scene
@@ -64,6 +64,28 @@ def render_sequence(spec: SequenceSpec):
         yield i, rgb, depth, pose
 
 
+# 2: the surface of the union of the solids, without the faces hidden inside them (2026-12-24).
+MESH_VERSION = 2
+
+
+def _description(spec: SequenceSpec) -> dict:
+    return {**spec.__dict__, "mesh_version": MESH_VERSION}
+
+
+def mesh_is_current(folder: Path) -> bool:
+    """Whether ``folder``'s ``mesh.ply`` was written by this version's :meth:`Scene.mesh`."""
+    return json.loads((Path(folder) / "sequence.json").read_text()).get("mesh_version") == MESH_VERSION
+
+
+def write_ground_truth_mesh(spec: SequenceSpec, folder: Path) -> None:
+    """(Re)write ``folder/mesh.ply`` and the mesh version in ``sequence.json``, each atomically: a sequence
+    cached by an older version gets the current ground truth without rendering its frames again."""
+    mesh = build_scene(spec.scene, spec.seed).mesh()
+    atomic_write(Path(folder) / "mesh.ply", lambda tmp: mesh.export(tmp))  # the temporary name ends in .ply
+    if (Path(folder) / "sequence.json").is_file():
+        atomic_write_text(Path(folder) / "sequence.json", json.dumps(_description(spec), indent=2) + "\n")
+
+
 def write_sequence(spec: SequenceSpec, out: str | Path, overwrite: bool = False) -> Path:
     """Write ``spec`` to ``out`` in the Replica layout and return ``out``.
 
@@ -91,12 +113,12 @@ def write_sequence(spec: SequenceSpec, out: str | Path, overwrite: bool = False)
             cv2.imwrite(str(results / f"depth{i:06d}.png"), raw.astype(np.uint16))
             rows.append(" ".join(f"{v:.10e}" for v in pose.reshape(-1)))
         (tmp / "traj.txt").write_text("\n".join(rows) + "\n")
-        build_scene(spec.scene, spec.seed).mesh().export(tmp / "mesh.ply")
+        write_ground_truth_mesh(spec, tmp)
         cam = spec.camera
         params = {"camera": {"w": cam.width, "h": cam.height, "fx": cam.fx, "fy": cam.fy, "cx": cam.cx,
                              "cy": cam.cy, "scale": DEPTH_SCALE}}
         (tmp / "cam_params.json").write_text(json.dumps(params, indent=2) + "\n")
-        (tmp / "sequence.json").write_text(json.dumps(spec.__dict__, indent=2) + "\n")
+        (tmp / "sequence.json").write_text(json.dumps(_description(spec), indent=2) + "\n")
         if out.exists():
             shutil.rmtree(out)
         os.replace(tmp, out)
