@@ -2,7 +2,8 @@
 # depth (tracking.odometry; configs/synthetic.yaml and configs/tum.yaml ship it on since 2026-12-23), on the demo
 # room with and without sensor noise (about 4-7 minutes a run), the TUM sample (about 2) and the 7-Scenes frames
 # (about 5-10); one thread per run, two at a time. The first two configs place sub-map boxes as the paper does
-# (surface points); the third over the rays' far bounds (configs/synthetic.yaml since 2026-12-24).
+# (surface points); the third over the rays' far bounds (configs/synthetic.yaml since 2026-12-24); the last two
+# add a colour term to the ICP.
 #   mute-slam benchmark suites/odometry.yaml --out bench/odometry
 name: odometry
 description: >-
@@ -18,6 +19,12 @@ configs:
   # has its TSDF band outside every box, so its rays are filtered out and marching cubes leaves a hole there.
   - name: depth odometry, far bounds
     args: {model.tracking.odometry: true, submaps.depth_factor: 1.2}
+  # ICP with a colour term (Open3D's hybrid RGB-D odometry's share, 0.032): a wall-filling view leaves a sideways
+  # shift free to depth alone.
+  - name: colour odometry
+    args: {model.tracking.odometry: true, model.tracking.odometry_colour: 0.032, submaps.depth_factor: 1.0}
+  - name: colour odometry, far bounds
+    args: {model.tracking.odometry: true, model.tracking.odometry_colour: 0.032, submaps.depth_factor: 1.2}
 rows:
   - name: room
     config: ../configs/synthetic.yaml

@@ -15,7 +15,7 @@ from mute_slam.data import SyntheticDataset
 from mute_slam.geometry import pose_gap
 from mute_slam.loops.odometry import DepthOdometry
 from mute_slam.run_config import instantiate
-from mute_slam.structures import Frame
+from mute_slam.structures import Camera, Frame
 from mute_slam.trajectory import Trajectory
 
 
@@ -60,6 +60,34 @@ def test_odometry_recovers_the_pose_from_a_guess_off_along_the_wall(room):
     metres, degrees = pose_gap(current.pose, pose)
     assert metres < 0.002 and degrees < 0.1, (metres, degrees)
     assert pose_gap(current.pose, guess)[0] > 0.014
+
+
+def _textured_wall_frame(index: int, x: float) -> Frame:
+    """A camera at (x, 0, 0) facing a textured wall 2 m ahead, square on: its depth is 2 m at every pixel
+    wherever the camera is along x, so only the colour tells where it is."""
+    camera = Camera(160, 120, 120.0, 120.0, 79.5, 59.5)
+    v, u = torch.meshgrid(torch.arange(120.0), torch.arange(160.0), indexing="ij")
+    wall_x, wall_y = x + (u - camera.cx) / camera.fx * 2.0, (v - camera.cy) / camera.fy * 2.0
+    shade = 0.5 + 0.25 * torch.sin(2 * math.pi * wall_x / 0.25) + 0.2 * torch.cos(2 * math.pi * wall_y / 0.2)
+    pose = torch.eye(4)
+    pose[0, 3] = x
+    return Frame(index, shade[..., None].expand(120, 160, 3).contiguous(), torch.full((120, 160), 2.0), camera, pose)
+
+
+def test_the_colour_term_recovers_a_sideways_shift_that_depth_alone_cannot_see():
+    """A wall square on: a guess 1.5 cm off sideways stays 1.5 cm off with depth alone and comes back to within
+    1 mm with the colour term."""
+    keyframe, current = _textured_wall_frame(0, 0.0), _textured_wall_frame(5, 0.03)
+    guess = current.pose.clone()
+    guess[0, 3] -= 0.015
+    errors = {}
+    for colour in (0.0, 0.032):
+        odometry = DepthOdometry(colour)
+        odometry.remember(keyframe)
+        pose = odometry.pose(current, guess, _trajectory(keyframe))
+        assert pose is not None
+        errors[colour] = pose_gap(current.pose, pose)[0]
+    assert errors[0.0] > 0.014 and errors[0.032] < 0.001, errors
 
 
 def test_the_pose_follows_the_keyframe_as_mapping_moves_it(room):
@@ -127,7 +155,10 @@ def test_the_keyframe_survives_a_checkpoint(room):
     state = model.slam_loop.state_dict()
     resumed = _model(odometry=True)
     resumed.slam_loop.load_state_dict(state)
-    (index, points) = model.slam_loop.odometry.reference
-    (resumed_index, resumed_points) = resumed.slam_loop.odometry.reference
-    assert index == resumed_index == 0 and torch.equal(points, resumed_points)
+    (index, points, shade) = model.slam_loop.odometry.reference
+    (resumed_index, resumed_points, resumed_shade) = resumed.slam_loop.odometry.reference
+    assert index == resumed_index == 0 and torch.equal(points, resumed_points) and torch.equal(shade, resumed_shade)
+    # A checkpoint from before the colour term (points only) resumes with depth alone until the next keyframe.
+    resumed.slam_loop.odometry.load_state_dict({"reference": (index, points)})
+    assert resumed.slam_loop.odometry.reference[2] is None
     assert _model(odometry=False).slam_loop.odometry is None

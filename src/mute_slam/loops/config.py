@@ -30,6 +30,9 @@ class TrackingConfig:
             carries the last poses' error into the next frame, and tracking's few steps hardly correct it along the
             direction a wall leaves free, so the error grows; a measured motion carries none of it. Room, seeds
             0-3: ATE 1.45 -> 0.85 cm; TUM 0.72 -> 0.58; 7-Scenes 3.16 -> 3.77 (``suites/odometry.yaml``).
+        odometry_colour: with ``odometry``, the colour term's share of the ICP's squared residuals (0 = depth
+            alone; Open3D's hybrid RGB-D odometry uses 0.032): it pins down the sideways motion a wall-filling
+            view leaves free to depth alone (:class:`mute_slam.place.registration.Photometric`).
         lr_decay: the learning rates decay exponentially to this fraction by the last iteration (1 = off).
         outlier_factor: rays whose depth error exceeds this many times the median are left out (reference
             code: 20; 0 = keep all).
@@ -60,6 +63,7 @@ class TrackingConfig:
     border: int = 20
     constant_velocity: bool = True
     odometry: bool = False
+    odometry_colour: float = 0.0
     outlier_factor: float = 20.0
     stop_below: float = 3e-4
     n_stratified: int | None = None

@@ -1,5 +1,5 @@
-"""Depth odometry for tracking's initial pose: point-to-plane ICP of the last keyframe's depth onto this frame's,
-started from the motion model's guess, placed at the keyframe's current pose.
+"""Depth odometry for tracking's initial pose: point-to-plane ICP of the last keyframe's depth onto this frame's
+(optionally with a colour term), started from the motion model's guess, placed at the keyframe's current pose.
 
 Why: tracking takes a few small Adam steps from its initial pose, and in a view that one wall fills it hardly moves
 along the direction the wall leaves free (a sideways shift with the matching yaw). The constant-velocity guess
@@ -12,10 +12,11 @@ from __future__ import annotations
 
 import math
 
+import cv2
 import torch
 
 from mute_slam.geometry import backproject, pose_gap
-from mute_slam.place.registration import refine_point_to_plane
+from mute_slam.place.registration import Photometric, intensity, refine_point_to_plane
 from mute_slam.structures import Camera, Frame
 from mute_slam.trajectory import Trajectory
 
@@ -33,11 +34,15 @@ class DepthOdometry:
     the mapping thread calls :meth:`remember` while tracking calls :meth:`pose`: the keyframe is swapped as one tuple.
     """
 
-    def __init__(self) -> None:
-        self.reference: tuple[int, torch.Tensor] | None = None  # keyframe index, (N, 3) camera-frame depth points
+    def __init__(self, colour: float = 0.0) -> None:
+        if not 0.0 <= colour < 1.0:
+            raise ValueError(f"tracking.odometry_colour must be in [0, 1), got {colour}")
+        self.colour = colour  # the colour term's share of the ICP's residuals (0: depth alone)
+        # keyframe index, (N, 3) camera-frame depth points, (N,) their intensities (None: not recorded)
+        self.reference: tuple[int, torch.Tensor, torch.Tensor | None] | None = None
 
     def remember(self, frame: Frame) -> None:
-        """``frame`` became a keyframe: later frames are registered to its depth."""
+        """``frame`` became a keyframe: later frames are registered to its depth (and colour)."""
         depth, camera = frame.depth, frame.camera
         stride = max(1, round(math.sqrt(depth.numel() / POINTS)))
         v, u = torch.meshgrid(torch.arange(0, camera.height, stride), torch.arange(0, camera.width, stride),
@@ -45,18 +50,28 @@ class DepthOdometry:
         z = depth[v, u]
         valid = z > 0
         uv = torch.stack([u[valid], v[valid]], dim=-1).float()
-        self.reference = frame.index, backproject(uv, z[valid], camera, torch.eye(4))
+        shade = intensity(frame.rgb)[v[valid], u[valid]]
+        self.reference = frame.index, backproject(uv, z[valid], camera, torch.eye(4)), shade
 
     def pose(self, frame: Frame, guess: torch.Tensor, trajectory: Trajectory) -> torch.Tensor | None:
         """``frame``'s camera-to-world pose (4, 4) refined from ``guess``; None without a keyframe, when too few
         points pair up, or when ICP moved the guess implausibly far."""
         if self.reference is None or self.reference[1].shape[0] < 6:
             return None
-        keyframe, points = self.reference
+        keyframe, points, shade = self.reference
         keyframe_pose = trajectory.pose(keyframe)
-        depth, camera = _every(frame.depth, frame.camera, max(1, frame.camera.width // WIDTH))
+        k = max(1, frame.camera.width // WIDTH)
+        depth, camera = _every(frame.depth, frame.camera, k)
+        photometric = None
+        if self.colour > 0 and shade is not None:
+            image = intensity(frame.rgb)
+            if k > 1:  # averaged over each k x k block: the depth keeps every k-th pixel
+                image = torch.from_numpy(cv2.resize(image.numpy(), (camera.width, camera.height),
+                                                    interpolation=cv2.INTER_AREA))
+            photometric = Photometric(shade, image, self.colour)
         current_from_keyframe, _, pairs = refine_point_to_plane(
-            points, (torch.linalg.inv(guess) @ keyframe_pose).double(), depth, camera, tolerance=TOLERANCE)
+            points, (torch.linalg.inv(guess) @ keyframe_pose).double(), depth, camera, tolerance=TOLERANCE,
+            photometric=photometric)
         if pairs < MIN_PAIRS * points.shape[0] or not bool(torch.isfinite(current_from_keyframe).all()):
             return None
         pose = keyframe_pose @ torch.linalg.inv(current_from_keyframe).to(guess.dtype)
@@ -67,7 +82,10 @@ class DepthOdometry:
         return {"reference": self.reference}
 
     def load_state_dict(self, state: dict) -> None:
-        self.reference = state.get("reference")
+        reference = state.get("reference")
+        if reference is not None and len(reference) == 2:  # a checkpoint from before the colour term
+            reference = (*reference, None)
+        self.reference = reference
 
 
 def _every(depth: torch.Tensor, camera: Camera, k: int) -> tuple[torch.Tensor, Camera]:

@@ -75,7 +75,7 @@ class SLAMLoop:
                  loop_closure: LoopClosureConfig | None = None) -> None:
         self.tracking = TrackingLoop(tracking)
         self.tracking_watch = TrackingWatch(tracking.lost_factor)
-        self.odometry = DepthOdometry() if tracking.odometry else None
+        self.odometry = DepthOdometry(tracking.odometry_colour) if tracking.odometry else None
         loop_closure = loop_closure or LoopClosureConfig()
         if tracking.ground_truth_poses:
             loop_closure = dataclasses.replace(loop_closure, enabled=False)  # the poses are right already

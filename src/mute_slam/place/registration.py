@@ -93,34 +93,70 @@ def _skew_exp(w: torch.Tensor) -> torch.Tensor:
     return torch.linalg.matrix_exp(skew)
 
 
+@dataclass
+class Photometric:
+    """The colour term of :func:`refine_point_to_plane` (Steinbruecker et al.'s, as in Open3D's hybrid RGB-D
+    odometry): each reference point's intensity should be the query's at the pixel it projects to.
+
+    Args:
+        intensities: (N,) the reference points' intensities in [0, 1].
+        image: (H, W) the query's intensity, the size of its depth image.
+        weight: the colour term's share of the squared residuals (Open3D's 1 - 0.968); intensities are in
+            [0, 1] and depths in metres, so a 1 cm depth residual weighs about as much as a 0.06 intensity one.
+    """
+
+    intensities: torch.Tensor
+    image: torch.Tensor
+    weight: float = 0.032
+
+    def gradients(self) -> tuple[torch.Tensor, torch.Tensor]:
+        """(H, W) each: d intensity / d u and / d v (Sobel, per pixel)."""
+        image = self.image.double().numpy()
+        return (torch.from_numpy(cv2.Sobel(image, cv2.CV_64F, 1, 0, ksize=3) / 8),
+                torch.from_numpy(cv2.Sobel(image, cv2.CV_64F, 0, 1, ksize=3) / 8))
+
+
+def intensity(rgb: torch.Tensor) -> torch.Tensor:
+    """(H, W) float32 luma (ITU-R BT.601) of an (H, W, 3) colour image in [0, 1]."""
+    return rgb.float() @ torch.tensor([0.299, 0.587, 0.114])
+
+
 def refine_point_to_plane(points: torch.Tensor, query_from_reference: torch.Tensor, depth: torch.Tensor,
                           camera: Camera, iters: int = 15, max_distance: float = 0.05,
                           surface: tuple[torch.Tensor, torch.Tensor] | None = None,
-                          tolerance: float = 1e-7) -> tuple[torch.Tensor, float, int]:
+                          tolerance: float = 1e-7, photometric: Photometric | None = None
+                          ) -> tuple[torch.Tensor, float, int]:
     """Gauss-Newton point-to-plane ICP with projective association (KinectFusion's): ``points`` (N, 3) in the
     reference camera are moved by ``query_from_reference`` (4, 4), projected into the query's ``depth`` and
     pulled onto the tangent planes there; pairs further apart than ``max_distance`` are left out.
     Returns the refined transform (float64), the RMS residual in metres and the pairs used. ``surface``: the
     depth's :func:`depth_surface`, if already computed; ``tolerance``: stop once a step is this small (radians and
-    metres together)."""
+    metres together). ``photometric``: also match the pairs' intensities, which pins down the motions a planar
+    view leaves free (a sideways shift along a wall)."""
     vertices, normals = surface if surface is not None else depth_surface(depth, camera)
     transform, source = query_from_reference.double().clone(), points.double()
+    if photometric is not None:
+        shade, (du, dv) = photometric.intensities.double(), photometric.gradients()
+        image, share = photometric.image.double(), photometric.weight
     rmse, used = float("nan"), 0
     for _ in range(iters):
         p = source @ transform[:3, :3].T + transform[:3, 3]
-        u, v, z = camera.project(p)
-        u, v = u.round().long(), v.round().long()
+        u_exact, v_exact, z = camera.project(p)
+        u, v = u_exact.round().long(), v_exact.round().long()
         inside = (z > 0) & (u >= 0) & (u < camera.width) & (v >= 0) & (v < camera.height)
-        p, u, v = p[inside], u[inside], v[inside]
-        q, n = vertices[v, u].double(), normals[v, u].double()
-        keep = (n.abs().sum(-1) > 0) & ((p - q).norm(dim=-1) < max_distance)
-        p, q, n = p[keep], q[keep], n[keep]
+        q, n = vertices[v[inside], u[inside]].double(), normals[v[inside], u[inside]].double()
+        keep = (n.abs().sum(-1) > 0) & ((p[inside] - q).norm(dim=-1) < max_distance)
+        pair = inside.nonzero().squeeze(1)[keep]
+        p, q, n = p[pair], q[keep], n[keep]
         used = int(p.shape[0])
         if used < 6:
             break
         r = ((p - q) * n).sum(-1)
         rmse = float(r.square().mean().sqrt())
         jacobian = torch.cat([torch.linalg.cross(p, n), n], dim=1)  # d r / d (rotation, translation), left
+        if photometric is not None:
+            jacobian, r = _with_colour(jacobian, r, p, u_exact[pair], v_exact[pair], shade[pair], image, du, dv,
+                                       camera, share)
         step = torch.linalg.lstsq(jacobian.T @ jacobian, -(jacobian.T @ r)).solution
         update = torch.eye(4, dtype=torch.float64)
         update[:3, :3], update[:3, 3] = _skew_exp(step[:3]), step[3:]
@@ -128,3 +164,23 @@ def refine_point_to_plane(points: torch.Tensor, query_from_reference: torch.Tens
         if float(step.norm()) < tolerance:
             break
     return transform, rmse, used
+
+
+def _with_colour(jacobian, r, p, u, v, shade, image, du, dv, camera: Camera, share: float):
+    """The stacked, weighted geometric and intensity rows: the query's intensity (bilinear) at each pair's
+    projection less the reference's, and its derivative through the projection."""
+    x0 = u.floor().long().clamp(0, camera.width - 2)
+    y0 = v.floor().long().clamp(0, camera.height - 2)
+    a, b = (u - x0).clamp(0, 1), (v - y0).clamp(0, 1)
+
+    def bilinear(grid):
+        return ((1 - a) * (1 - b) * grid[y0, x0] + a * (1 - b) * grid[y0, x0 + 1] + (1 - a) * b * grid[y0 + 1, x0]
+                + a * b * grid[y0 + 1, x0 + 1])
+
+    colour = bilinear(image) - shade
+    gu, gv = bilinear(du), bilinear(dv)
+    x, y, z = p.unbind(-1)
+    g = torch.stack([gu * camera.fx / z, gv * camera.fy / z, -(gu * camera.fx * x + gv * camera.fy * y) / z**2], -1)
+    rows = torch.cat([torch.linalg.cross(p, g), g], dim=1)
+    geometric, photometric = (1 - share) ** 0.5, share**0.5
+    return torch.cat([geometric * jacobian, photometric * rows]), torch.cat([geometric * r, photometric * colour])
