@@ -69,15 +69,15 @@ def slab_marching_cubes(linear: torch.Tensor, tsdf: torch.Tensor, shape: tuple[i
     from skimage.measure import marching_cubes
 
     plane = shape[1] * shape[2]
-    x = linear // plane
     vertices, faces, count = [], [], 0
     for start in range(0, shape[0] - 1 if min(shape) >= 2 else 0, slab):
         stop = min(start + slab, shape[0] - 1)
-        chosen = (x >= start) & (x <= stop)
-        local = linear[chosen] - start * plane
+        # ``linear`` is sorted: the slab's nodes are one run of it
+        first, end = torch.searchsorted(linear, torch.tensor([start * plane, (stop + 1) * plane])).tolist()
+        local = linear[first:end] - start * plane
         size = (stop - start + 1, shape[1], shape[2])
         volume, known = torch.ones(size), torch.zeros(size, dtype=torch.bool)
-        volume.view(-1)[local], known.view(-1)[local] = tsdf[chosen], True
+        volume.view(-1)[local], known.view(-1)[local] = tsdf[first:end], True
         mask = whole_cubes(known)
         if not (volume.min() < 0 < volume.max()) or not bool(mask.any()):
             continue
@@ -137,8 +137,7 @@ def extract_mesh(state: SLAMState, voxel: float = 0.02, observed_radius: float |
         radius = observed_radius or scene.renderer.truncation / 2
         seen = keyframe_points(keyframes, trajectory)
         linear = observed_nodes(seen, origin, voxel, shape, radius)
-        strides = torch.tensor([shape[1] * shape[2], shape[2], 1])
-        points = origin + voxel * ((linear[:, None] // strides) % torch.tensor(shape)).float()
+        points = origin + voxel * torch.stack(torch.unravel_index(linear, shape), dim=1).float()
         inside = (scene.multimap.route(points) >= 0) & in_some_frustum(points, keyframes, trajectory)
         linear, points = linear[inside], points[inside]
         verts, faces = slab_marching_cubes(linear, _query(scene, points, chunk, colour=False).cpu(), shape, slab)
