@@ -102,3 +102,31 @@ def test_frame_stream_resumes_at_its_position(tmp_path):
     again = SyntheticDataModule(frames=4, width=32, height=24, root=str(tmp_path)).train_dataloader()
     again.load_state_dict(state)
     assert first == [0, 1] and [f.index for f in again] == [2, 3] and len(again) == 4
+
+
+def test_the_frame_that_creates_a_sub_map_maps_with_new_submap_iters(tmp_path):
+    """A new sub-map's tables start empty: its frame's mapping run takes ``new_submap_iters``, the others
+    ``iters`` (boxes 1 cm round each frame's points, so the moving camera keeps making sub-maps)."""
+    recorder = Recorder()
+    trainer = L.Trainer(
+        max_epochs=1, accelerator="cpu", logger=False, enable_checkpointing=False, enable_progress_bar=False,
+        enable_model_summary=False, num_sanity_val_steps=0, default_root_dir=tmp_path, callbacks=[recorder],
+    )
+    system = MuteSLAM(
+        tracking=TrackingConfig(iters=2, first_iters=2, rays=64),
+        mapping=MappingConfig(every=2, iters=2, rays=128, first_iters=2, new_submap_iters=7),
+        bundle_adjustment=BundleAdjustmentConfig(enabled=False),
+        submaps=SubmapAllocation(threshold=0.01, expand=0.01),
+        keyframes=Keyframing(every=2, pixels=256),
+    )
+    trainer.fit(system, datamodule=SyntheticDataModule(frames=8, width=64, height=48, root=str(tmp_path)))
+    created, mapped, frame = set(), {}, None
+    for event, value in recorder.events:
+        if event in ("tracking_start", "mapping_start"):
+            frame = value
+        elif event == "submap_added" and value > 0:
+            created.add(frame)
+    mapping_frames = [value for event, value in recorder.events if event == "mapping_start"]
+    mapped = dict(zip(mapping_frames, recorder.iterations["mapping"]))
+    assert created and set(mapped) - created - {0}, (created, mapped)  # both kinds of mapping run happened
+    assert all(mapped[f] == (7 if f in created else 2) for f in mapped), (created, mapped)

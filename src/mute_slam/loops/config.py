@@ -82,6 +82,10 @@ class MappingConfig:
         window: M, co-visible keyframes joining the current frame.
         first_iters: iterations of the first frame's initialisation.
         first_lr_factor: learning-rate multiplier during the initialisation.
+        new_submap_iters: iterations of the mapping run on the frame that created a sub-map (None: ``iters``).
+            The new sub-map's tables start empty, and tracking the next frames against a half-fitted region
+            drags the pose (the noise-off room: after sub-map 2 was made at frame 85, tracking moved each pose
+            0.8 mm sideways from odometry's start on average, 1.5 cm drift over frames 85-110).
         lr_decoder: Adam learning rate of the decoders (and beta).
         lr_tables: Adam learning rate of the hash tables.
         lr_pose: Adam learning rate of the window's poses (and of global BA's; reference code: 1e-3). Adam's
@@ -121,6 +125,7 @@ class MappingConfig:
     window: int = 20
     first_iters: int = 100
     first_lr_factor: float = 5.0
+    new_submap_iters: int | None = None
     lr_decoder: float = 1e-3
     lr_tables: float = 5e-3
     lr_pose: float = 1e-3

@@ -41,8 +41,9 @@ class MappingLoop(JointOptimisationLoop):
         self.config = config
 
     def setup(self, state: SLAMState, objective: Objective, optimiser: MapOptimiser, frame: Frame,
-              first: bool) -> None:
-        """``first``: the first frame's initialisation (longer, faster, poses fixed)."""
+              first: bool, created: bool = False) -> None:
+        """``first``: the first frame's initialisation (longer, faster, poses fixed); ``created``: the frame
+        made a sub-map (``new_submap_iters``)."""
         keyframes = list(state.keyframes)
         poses = [state.trajectory.pose(k.index) for k in keyframes]
         candidates = covisible(frame, state.trajectory.pose(frame.index), keyframes, poses, state.generator)
@@ -56,7 +57,7 @@ class MappingLoop(JointOptimisationLoop):
         c = self.config
         self.configure(
             state, objective, optimiser, window,
-            iters=c.first_iters if first else c.iters,
+            iters=c.first_iters if first else (c.new_submap_iters or c.iters) if created else c.iters,
             rays=c.rays,
             optimise_poses=c.optimise_poses and not first,
             lr_pose=c.lr_pose,

@@ -203,7 +203,7 @@ class SLAMLoop:
 
         if first or created or frame.index % self.mapping.config.every == 0:
             hooks.on_mapping_start(frame)
-            self.mapping.setup(state, self.mapping_objective, optimiser, frame, first)
+            self.mapping.setup(state, self.mapping_objective, optimiser, frame, first, created)
             hooks.on_mapping_end(frame, self.mapping.run())
 
         if self.keyframing.due(frame.index, created or first, state.keyframes):
