@@ -25,24 +25,26 @@ def box_faces(lo: np.ndarray, hi: np.ndarray, box: int) -> np.ndarray:
     (``PROBE`` outside the face) inside another box are dropped. Wound so that normals point outward."""
     triangles = []
     for axis in range(3):
-        u, v = (axis + 1) % 3, (axis + 2) % 3
+        inplane = [(axis + 1) % 3, (axis + 2) % 3]  # (u, v): cyclic after the normal's axis, so u x v = +axis
+        start, end = lo[box, inplane], hi[box, inplane]
         for sign, plane in ((-1.0, lo[box, axis]), (1.0, hi[box, axis])):
             probe = plane + sign * PROBE
-            span = (lo[box, [u, v]], hi[box, [u, v]])
             cover = (lo[:, axis] < probe) & (hi[:, axis] > probe)
-            cover &= ((lo[:, [u, v]] < span[1]) & (hi[:, [u, v]] > span[0])).all(1)
+            cover &= ((lo[:, inplane] < end) & (hi[:, inplane] > start)).all(1)
             cover[box] = False
-            cuts = [np.unique(np.clip(np.concatenate([[span[0][i], span[1][i]], lo[cover][:, w], hi[cover][:, w]]),
-                                      span[0][i], span[1][i])) for i, w in enumerate((u, v))]
-            a0, b0 = (g.ravel() for g in np.meshgrid(cuts[0][:-1], cuts[1][:-1], indexing="ij"))
-            a1, b1 = (g.ravel() for g in np.meshgrid(cuts[0][1:], cuts[1][1:], indexing="ij"))
-            mid = np.stack([(a0 + a1) / 2, (b0 + b1) / 2], 1)
-            hidden = ((mid[:, None] > lo[cover][None][..., [u, v]]) & (mid[:, None] < hi[cover][None][..., [u, v]]))
-            keep = ~hidden.all(2).any(1)
-            corners = np.zeros((keep.sum(), 4, 3))
+            covers = lo[cover][:, inplane], hi[cover][:, inplane]  # (C, 2) each, in the face's (u, v)
+            cuts = [np.unique(np.clip(np.concatenate([[start[i], end[i]], covers[0][:, i], covers[1][:, i]]),
+                                      start[i], end[i])) for i in range(2)]
+            low = np.stack([g.ravel() for g in np.meshgrid(cuts[0][:-1], cuts[1][:-1], indexing="ij")], 1)
+            high = np.stack([g.ravel() for g in np.meshgrid(cuts[0][1:], cuts[1][1:], indexing="ij")], 1)
+            middle = (low + high)[:, None] / 2
+            hidden = ((middle > covers[0][None]) & (middle < covers[1][None])).all(2).any(1)
+            low, high = low[~hidden], high[~hidden]
+            corners = np.zeros((len(low), 4, 3))
             corners[..., axis] = plane
-            for n, (a, b) in enumerate(((a0, b0), (a1, b0), (a1, b1), (a0, b1))):
-                corners[:, n, u], corners[:, n, v] = a[keep], b[keep]
+            for n, (a, b) in enumerate(((low[:, 0], low[:, 1]), (high[:, 0], low[:, 1]), (high[:, 0], high[:, 1]),
+                                        (low[:, 0], high[:, 1]))):
+                corners[:, n, inplane[0]], corners[:, n, inplane[1]] = a, b
             order = [0, 1, 2, 0, 2, 3] if sign > 0 else [0, 2, 1, 0, 3, 2]
             triangles.append(corners[:, order].reshape(-1, 3, 3))
     return np.concatenate(triangles)
