@@ -104,9 +104,23 @@ def test_frame_stream_resumes_at_its_position(tmp_path):
     assert first == [0, 1] and [f.index for f in again] == [2, 3] and len(again) == 4
 
 
+class _SecondSubmapAt(SubmapAllocation):
+    """The paper's first sub-map, then one more at frame ``at`` (over the first one's box) and no other."""
+
+    def __init__(self, at: int) -> None:
+        super().__init__()
+        self.at, self.first = at, None
+
+    def new_bound(self, multimap, frame, pose, generator):
+        if len(multimap) == 0:
+            self.first = super().new_bound(multimap, frame, pose, generator)
+            return self.first
+        return self.first.clone() if frame.index == self.at else None
+
+
 def test_the_frame_that_creates_a_sub_map_maps_with_new_submap_iters(tmp_path):
     """A new sub-map's tables start empty: its frame's mapping run takes ``new_submap_iters``, the others
-    ``iters`` (boxes 1 cm round each frame's points, so the moving camera keeps making sub-maps)."""
+    ``iters`` (first frame: ``first_iters``)."""
     recorder = Recorder()
     trainer = L.Trainer(
         max_epochs=1, accelerator="cpu", logger=False, enable_checkpointing=False, enable_progress_bar=False,
@@ -114,19 +128,12 @@ def test_the_frame_that_creates_a_sub_map_maps_with_new_submap_iters(tmp_path):
     )
     system = MuteSLAM(
         tracking=TrackingConfig(iters=2, first_iters=2, rays=64),
-        mapping=MappingConfig(every=2, iters=2, rays=128, first_iters=2, new_submap_iters=7),
+        mapping=MappingConfig(every=2, iters=2, rays=128, first_iters=4, new_submap_iters=7),
         bundle_adjustment=BundleAdjustmentConfig(enabled=False),
-        submaps=SubmapAllocation(threshold=0.01, expand=0.01),
+        submaps=_SecondSubmapAt(3),
         keyframes=Keyframing(every=2, pixels=256),
     )
-    trainer.fit(system, datamodule=SyntheticDataModule(frames=8, width=64, height=48, root=str(tmp_path)))
-    created, mapped, frame = set(), {}, None
-    for event, value in recorder.events:
-        if event in ("tracking_start", "mapping_start"):
-            frame = value
-        elif event == "submap_added" and value > 0:
-            created.add(frame)
+    trainer.fit(system, datamodule=SyntheticDataModule(frames=7, width=64, height=48, root=str(tmp_path)))
     mapping_frames = [value for event, value in recorder.events if event == "mapping_start"]
-    mapped = dict(zip(mapping_frames, recorder.iterations["mapping"]))
-    assert created and set(mapped) - created - {0}, (created, mapped)  # both kinds of mapping run happened
-    assert all(mapped[f] == (7 if f in created else 2) for f in mapped), (created, mapped)
+    assert dict(zip(mapping_frames, recorder.iterations["mapping"])) == {0: 4, 2: 2, 3: 7, 4: 2, 6: 2}
+    assert len(system.scene.multimap) == 2
