@@ -3,8 +3,8 @@
 Every ``--keyframe-every``-th frame is a keyframe at its ground-truth pose; each frame after it is registered to
 it from a guess made of the ground-truth poses (``--guess velocity``: the constant-velocity extrapolation of the two
 before, as tracking's; ``previous``: the previous pose, a whole frame's motion away), and the registered pose's
-error against the ground truth is recorded. No map, no
-tracking: what the ICP alone gives tracking as its start. Run:
+error against the ground truth is recorded. No map, no tracking: what the ICP alone gives tracking as its start.
+Run:
 ``OMP_NUM_THREADS=1 python benchmarks/odometry_error.py --noise on --colour 0 0.032``.
 """
 

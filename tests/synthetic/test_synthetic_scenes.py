@@ -27,7 +27,8 @@ def test_depth_equals_ray_cast_distance_to_the_exported_mesh(name):
     scene = build_scene(name, seed=1)
     pose = torch.tensor(camera_path(scene, 120, seed=1)[100], dtype=torch.float32)
     _, depth = render_frame(scene, pose, CAMERA)
-    mesh = trimesh.Trimesh(*[np.asarray(a) for a in (scene.mesh().vertices, scene.mesh().faces)], process=False)
+    exported = scene.mesh()
+    mesh = trimesh.Trimesh(np.asarray(exported.vertices), np.asarray(exported.faces), process=False)
     pixels = torch.randperm(CAMERA.width * CAMERA.height, generator=torch.Generator().manual_seed(0))[:1500]
     directions = (CAMERA.pixel_directions().reshape(-1, 3)[pixels] @ pose[:3, :3].T).double().numpy()
     origins = np.repeat(pose[:3, 3].double().numpy()[None], len(pixels), axis=0)

@@ -55,9 +55,14 @@ class MappingLoop(JointOptimisationLoop):
             window = sorted([others[i] for i in order[: self.config.window - 1]] + [newest], key=lambda k: k.index)
         window.append(FramePixels(frame))
         c = self.config
+        iters = c.iters
+        if first:
+            iters = c.first_iters
+        elif created and c.new_submap_iters is not None:
+            iters = c.new_submap_iters
         self.configure(
             state, objective, optimiser, window,
-            iters=c.first_iters if first else (c.new_submap_iters or c.iters) if created else c.iters,
+            iters=iters,
             rays=c.rays,
             optimise_poses=c.optimise_poses and not first,
             lr_pose=c.lr_pose,

@@ -143,10 +143,10 @@ def refine_point_to_plane(points: torch.Tensor, query_from_reference: torch.Tens
         p = source @ transform[:3, :3].T + transform[:3, 3]
         u_exact, v_exact, z = camera.project(p)
         u, v = u_exact.round().long(), v_exact.round().long()
-        inside = (z > 0) & (u >= 0) & (u < camera.width) & (v >= 0) & (v < camera.height)
+        inside = ((z > 0) & (u >= 0) & (u < camera.width) & (v >= 0) & (v < camera.height)).nonzero().squeeze(1)
         q, n = vertices[v[inside], u[inside]].double(), normals[v[inside], u[inside]].double()
         keep = (n.abs().sum(-1) > 0) & ((p[inside] - q).norm(dim=-1) < max_distance)
-        pair = inside.nonzero().squeeze(1)[keep]
+        pair = inside[keep]  # indices into ``points`` of the pairs used
         p, q, n = p[pair], q[keep], n[keep]
         used = int(p.shape[0])
         if used < 6:

@@ -132,23 +132,21 @@ class Scene:
         import trimesh
 
         aabbs = torch.cat([group.aabbs() for group, _ in self._groups()]).double().numpy()
-        solids = np.arange(len(aabbs))
-        boxes = solids < len(self.boxes)
+        solids, boxes = np.arange(len(aabbs)), np.arange(len(aabbs)) < len(self.boxes)
         lo, hi = self.boxes.lo.double().numpy(), self.boxes.hi.double().numpy()
+        # In material order: boxes cut against boxes exactly (then tested against the curved solids only),
+        # the curved solids' own meshes tested against every other solid.
+        surfaces = [box_faces(lo, hi, box) for box in range(len(self.boxes))]
+        surfaces += [part.triangles for group in (self.cylinders, self.spheres) for part in group.meshes()]
         triangles, colours = [], []
-        for group, offset in self._groups():
-            for k, part in enumerate(group.meshes()):
-                solid = offset + k
-                if solid < len(self.boxes):  # boxes against boxes exactly, then against the curved solids
-                    faces, others = box_faces(lo, hi, solid), ~boxes
-                else:
-                    faces, others = part.triangles, solids != solid
-                normals = np.cross(faces[:, 1] - faces[:, 0], faces[:, 2] - faces[:, 0])
-                normals /= np.linalg.norm(normals, axis=1, keepdims=True)
-                outer = outer_triangles(faces, normals, others, self.distances, aabbs)
-                triangles.append(outer)
-                rgb = np.asarray(self.materials[offset + k].colour) * 255
-                colours.append(np.tile(np.append(rgb, 255).astype(np.uint8), (len(outer), 1)))
+        for solid, faces in enumerate(surfaces):
+            normals = np.cross(faces[:, 1] - faces[:, 0], faces[:, 2] - faces[:, 0])
+            normals /= np.linalg.norm(normals, axis=1, keepdims=True)
+            others = ~boxes if boxes[solid] else solids != solid
+            outer = outer_triangles(faces, normals, others, self.distances, aabbs)
+            triangles.append(outer)
+            rgb = np.asarray(self.materials[solid].colour) * 255
+            colours.append(np.tile(np.append(rgb, 255).astype(np.uint8), (len(outer), 1)))
         soup = np.concatenate(triangles)
         return trimesh.Trimesh(soup.reshape(-1, 3), np.arange(len(soup) * 3).reshape(-1, 3),
                                face_colors=np.concatenate(colours), process=True)

@@ -68,8 +68,9 @@ def render_sequence(spec: SequenceSpec):
 MESH_VERSION = 2
 
 
-def _description(spec: SequenceSpec) -> dict:
-    return {**spec.__dict__, "mesh_version": MESH_VERSION}
+def _description(spec: SequenceSpec) -> str:
+    """``sequence.json``'s text: the spec and the ground-truth mesh's version."""
+    return json.dumps({**spec.__dict__, "mesh_version": MESH_VERSION}, indent=2) + "\n"
 
 
 def mesh_is_current(folder: Path) -> bool:
@@ -83,7 +84,7 @@ def write_ground_truth_mesh(spec: SequenceSpec, folder: Path) -> None:
     mesh = build_scene(spec.scene, spec.seed).mesh()
     atomic_write(Path(folder) / "mesh.ply", lambda tmp: mesh.export(tmp))  # the temporary name ends in .ply
     if (Path(folder) / "sequence.json").is_file():
-        atomic_write_text(Path(folder) / "sequence.json", json.dumps(_description(spec), indent=2) + "\n")
+        atomic_write_text(Path(folder) / "sequence.json", _description(spec))
 
 
 def write_sequence(spec: SequenceSpec, out: str | Path, overwrite: bool = False) -> Path:
@@ -118,7 +119,7 @@ def write_sequence(spec: SequenceSpec, out: str | Path, overwrite: bool = False)
         params = {"camera": {"w": cam.width, "h": cam.height, "fx": cam.fx, "fy": cam.fy, "cx": cam.cx,
                              "cy": cam.cy, "scale": DEPTH_SCALE}}
         (tmp / "cam_params.json").write_text(json.dumps(params, indent=2) + "\n")
-        (tmp / "sequence.json").write_text(json.dumps(_description(spec), indent=2) + "\n")
+        (tmp / "sequence.json").write_text(_description(spec))
         if out.exists():
             shutil.rmtree(out)
         os.replace(tmp, out)
