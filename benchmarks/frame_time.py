@@ -63,6 +63,8 @@ VARIANTS: dict[str, dict] = {
     "color_everywhere": {"renderer": {"init_args": {"color_min_weight": 0.0}}},  # colour at every sample
     "far_bounds": {"_top": {"submaps": {"depth_factor": 1.2}}},  # sub-map boxes over the rays' far bounds
     "surface_points": {"_top": {"submaps": {"depth_factor": 1.0}}},  # ... over the surface points (the paper)
+    "observed_rays": {"tracking": {"observed_voxel": 0.05}},  # tracking's rays into space a keyframe observed
+    "every_pixel": {"tracking": {"observed_voxel": 0.0}},  # ... from every pixel (the paper)
 }
 
 # Op categories of the profile, by op-name fragment (first match wins), self CPU time.

@@ -33,6 +33,11 @@ class TrackingConfig:
         odometry_colour: with ``odometry``, the colour term's share of the ICP's squared residuals (0 = depth
             alone; Open3D's hybrid RGB-D odometry uses 0.032): it pins down the sideways motion a wall-filling
             view leaves free to depth alone (:class:`mute_slam.place.registration.Photometric`).
+        observed_voxel: draw tracking's rays only from pixels whose measured surface point (at the initial pose)
+            lies in a cell of this size, in metres, that holds a stored depth point of some keyframe, when at
+            least 30 % of the pixels do (:class:`mute_slam.loops.observed_space.ObservedSpace`; beyond the
+            paper); 0 draws from every pixel, as the paper. Rays into space no keyframe saw meet a map that has
+            not learned it and pull the pose back toward the last keyframes' view.
         lr_decay: the learning rates decay exponentially to this fraction by the last iteration (1 = off).
         outlier_factor: rays whose depth error exceeds this many times the median are left out (reference
             code: 20; 0 = keep all).
@@ -64,6 +69,7 @@ class TrackingConfig:
     constant_velocity: bool = True
     odometry: bool = False
     odometry_colour: float = 0.0
+    observed_voxel: float = 0.0
     outlier_factor: float = 20.0
     stop_below: float = 3e-4
     n_stratified: int | None = None

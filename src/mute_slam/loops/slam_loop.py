@@ -19,6 +19,7 @@ from mute_slam.loops.loop_closure import LoopCloser
 from mute_slam.loops.mapping_loop import MappingLoop
 from mute_slam.loops.mapping_worker import MappingWorker
 from mute_slam.loops.odometry import DepthOdometry
+from mute_slam.loops.observed_space import ObservedSpace
 from mute_slam.loops.relocalisation import Relocaliser
 from mute_slam.loops.tracking_loop import TrackingLoop
 from mute_slam.loops.tracking_watch import TrackingWatch
@@ -40,6 +41,7 @@ class SLAMLoop:
             pose = initial pose                       # GT/identity at frame 0, else constant velocity
                                                       # (odometry on: refined by ICP of the last keyframe)
             tracking:  for it in iters: render N_cam rays, step the pose     (skipped at frame 0)
+                       (observed_voxel set: the rays only from pixels into space a keyframe observed)
                        lost (loss >> recent median): track again from the poses of registered keyframes
             allocation (policy): add a sub-map if > P of the points are outside all sub-maps
             mapping:   if frame 0, every K frames, or a sub-map was created:
@@ -76,6 +78,7 @@ class SLAMLoop:
         self.tracking = TrackingLoop(tracking)
         self.tracking_watch = TrackingWatch(tracking.lost_factor)
         self.odometry = DepthOdometry(tracking.odometry_colour) if tracking.odometry else None
+        self.observed = ObservedSpace(tracking.observed_voxel) if tracking.observed_voxel else None
         loop_closure = loop_closure or LoopClosureConfig()
         if tracking.ground_truth_poses:
             loop_closure = dataclasses.replace(loop_closure, enabled=False)  # the poses are right already
@@ -161,8 +164,10 @@ class SLAMLoop:
             measured = None if self.odometry is None else self.odometry.pose(frame, pose, state.trajectory)
             pose = pose if measured is None else measured
             hooks.on_tracking_start(frame)
+            if self.observed is not None:
+                self.observed.update(state.keyframes, state.trajectory)
             self.tracking.setup(scene, self.tracking_objective, frame, pose, generator,
-                                no_velocity=len(state.trajectory) == 1)
+                                no_velocity=len(state.trajectory) == 1, observed=self.observed)
             tracked = self.tracking.run()
             self.motion_reset = False
             if self.tracking_watch.suspect(tracked):
@@ -233,6 +238,8 @@ class SLAMLoop:
         self.pending_loop = None
         start = time.perf_counter()
         max_translation, max_rotation, moved = self.loop_closer.close(state, state.loop_edges)
+        if self.observed is not None:  # the keyframes moved with their sub-maps
+            self.observed.reset()
         graph_seconds = time.perf_counter() - start
         self.settle.setup(state, self.mapping_objective, optimiser)
         settled = self.settle.run()
@@ -282,6 +289,7 @@ class SLAMLoop:
             "loop_closure": self.loop_closer.state_dict(),
             "motion_reset": self.motion_reset,
             "odometry": self.odometry.state_dict() if self.odometry is not None else None,
+            "observed": self.observed.state_dict() if self.observed is not None else None,
         }
 
     def load_state_dict(self, state: dict) -> None:
@@ -295,4 +303,6 @@ class SLAMLoop:
         self.motion_reset = state.get("motion_reset", False)
         if self.odometry is not None:
             self.odometry.load_state_dict(state.get("odometry") or {})
+        if self.observed is not None:
+            self.observed.load_state_dict(state.get("observed") or {})
         self.loop_closer.load_state_dict(state.get("loop_closure", {"closures": []}))

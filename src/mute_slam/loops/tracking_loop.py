@@ -9,6 +9,7 @@ from mute_slam.hooks import TrackingResult
 from mute_slam.keyframes import valid_pixels
 from mute_slam.loops.base import Loop
 from mute_slam.loops.config import TrackingConfig
+from mute_slam.loops.observed_space import ObservedSpace
 from mute_slam.map.scene import Scene
 from mute_slam.objective import Objective
 from mute_slam.runtime import make_adam
@@ -20,8 +21,8 @@ class TrackingLoop(Loop):
     current pose (quaternion + translation) and takes an Adam step on the tracking objective. The pose
     with the lowest loss seen is kept.
 
-    Reads the scene (frozen: no map gradients) and the frame; draws from ``generator``; writes nothing:
-    the result's pose is for the caller to record.
+    Reads the scene (frozen: no map gradients), the frame and the observed space if given; draws from
+    ``generator``; writes nothing: the result's pose is for the caller to record.
     """
 
     def __init__(self, config: TrackingConfig) -> None:
@@ -29,11 +30,11 @@ class TrackingLoop(Loop):
         self.config = config
 
     def setup(self, scene: Scene, objective: Objective, frame: Frame, initial_pose: torch.Tensor,
-              generator: torch.Generator, no_velocity: bool = False) -> None:
+              generator: torch.Generator, no_velocity: bool = False, observed: ObservedSpace | None = None) -> None:
         """``no_velocity``: the guess is the previous pose, a whole frame's motion away, so run the
-        longer, faster ``first_iters`` schedule."""
+        longer, faster ``first_iters`` schedule. ``observed``: rays come from the pixels that look into it."""
         self.scene, self.objective, self.frame, self.initial_pose = scene, objective, frame, initial_pose
-        self.generator = generator
+        self.generator, self.observed = generator, observed
         c = self.config
         self.iters = c.first_iters if no_velocity else c.iters
         factor = c.first_lr_factor if no_velocity else 1.0
@@ -58,6 +59,8 @@ class TrackingLoop(Loop):
         pixels = valid_pixels(self.frame, self.config.border)
         if pixels.shape[0] == 0:
             pixels = valid_pixels(self.frame)
+        if self.observed is not None:
+            pixels = self.observed.select(pixels, self.frame.depth, self.frame.camera, self.initial_pose)
         self.best_loss, self.best_pose = float("inf"), self.initial_pose.clone()
         self.losses: list[float] = []
         self.converged = False
