@@ -65,6 +65,9 @@ VARIANTS: dict[str, dict] = {
     "surface_points": {"_top": {"submaps": {"depth_factor": 1.0}}},  # ... over the surface points (the paper)
     "observed_rays": {"tracking": {"observed_voxel": 0.05}},  # tracking's rays into space a keyframe observed
     "every_pixel": {"tracking": {"observed_voxel": 0.0}},  # ... from every pixel (the paper)
+    "current_refined": {"mapping": {"optimise_current": True}},  # mapping refines the current frame's pose (the paper)
+    # both as the paper: the demo config before 2026-12-24's observed rays
+    "paper_rays_current": {"tracking": {"observed_voxel": 0.0}, "mapping": {"optimise_current": True}},
 }
 
 # Op categories of the profile, by op-name fragment (first match wins), self CPU time.

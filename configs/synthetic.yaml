@@ -49,7 +49,14 @@ model:
   # by up to 5 mm a frame. Room 200 frames, seeds 0-3, one thread per run (suites/odometry.yaml): ATE 1.45 -> 0.85 cm
   # mean (better on every seed), mesh accuracy / completion 2.55 / 2.16 -> 2.39 / 1.97 cm, Depth L1 6.00 -> 5.35 cm;
   # with exact depth 1.85 -> 0.89 cm.
-  tracking: {iters: 10, rays: 1000, n_stratified: 16, odometry: true}
+  # Tracking's rays only from pixels that look into space a keyframe observed (5 cm cells; tracking.observed_voxel,
+  # beyond the paper), and mapping keeps the current frame at its tracked pose (mapping.optimise_current false, as
+  # Co-SLAM's optim_cur off): rays into space the map has not learned, in tracking and in mapping's refinement of
+  # the current frame, pulled each pose back toward the last keyframes' view, so the camera lagged its motion.
+  # Room 200 frames, seeds 0-3, one thread per run (suites/observed_rays.yaml): ATE 0.84 -> 0.71 cm, mesh accuracy /
+  # completion 1.38 / 1.56 -> 0.99 / 1.05 cm, Depth L1 6.82 -> 4.35 cm; with exact depth 0.86 -> 0.41 cm, 1.19 /
+  # 1.25 -> 0.88 / 0.93 cm. Either change alone: ATE 0.84 / 0.92 cm with noise, 0.80 / 0.63 without.
+  tracking: {iters: 10, rays: 1000, n_stratified: 16, odometry: true, observed_voxel: 0.05}
   # Tracking at mapping's weights (RGB 5, depth 0.1, free space 5, TSDF 200 / 10), not the reference code's tracking
   # weights (depth 1, free space 10, TSDF tail 50): the pose asks of the field what mapping fitted it to. Room
   # 200 frames, seeds 0-3, one thread per run (suites/tracking_weights.yaml): ATE 2.02 +- 0.32 -> 1.45 +- 0.42 cm,
@@ -64,7 +71,7 @@ model:
       init_args: {weight: 5.0}
     - class_path: mute_slam.components.TSDFLoss
       init_args: {mid_weight: 200.0, tail_weight: 10.0}
-  mapping: {every: 5, iters: 20, rays: 2000, window: 20, first_iters: 100, lr_pose: 2.0e-4}
+  mapping: {every: 5, iters: 20, rays: 2000, window: 20, first_iters: 100, lr_pose: 2.0e-4, optimise_current: false}
   bundle_adjustment: {enabled: true, every: 20, keyframes: 40, iters: 10, rays: 4000}
 # Sub-map boxes over the rays' far bounds (1.2 x depth; the paper counts surface points): a wall on a box's face
 # otherwise has its rays dropped by the ray filter and its TSDF band outside every box, so it is never learned and
