@@ -2,7 +2,8 @@
 # the demo room with and without sensor noise, and the room written in the Replica layout (noise-free, 640x480,
 # configs/replica.yaml; made by `mute-slam synth --scene room --frames 200 --out DATA/replica_room`, otherwise the row
 # reports no data); one thread per run, two at a time (about 4-7 minutes a run, the Replica layout about 10).
-# Meshes are evaluated at `mute-slam eval`'s defaults (200k samples, 100 Depth L1 views).
+# Meshes are evaluated at `mute-slam eval`'s defaults (200k samples, 100 Depth L1 views). Tracking draws rays from
+# every pixel in each config (observed_voxel 0), so the option is measured alone; suites/observed_rays.yaml adds it.
 #   mute-slam benchmark suites/current_pose.yaml --out bench/current_pose --data-dir DATA
 name: current_pose
 description: >-
@@ -10,11 +11,12 @@ description: >-
 threads: 1
 seeds: [0, 1, 2, 3]
 configs:
-  - name: as shipped
+  - name: current frame refined
+    args: {model.tracking.observed_voxel: 0.0, model.mapping.optimise_current: true}
   - name: current frame at its tracked pose
-    args: {model.mapping.optimise_current: false}
+    args: {model.tracking.observed_voxel: 0.0, model.mapping.optimise_current: false}
   - name: tracked pose, 60 iterations on a new sub-map
-    args: {model.mapping.optimise_current: false, model.mapping.new_submap_iters: 60}
+    args: {model.tracking.observed_voxel: 0.0, model.mapping.optimise_current: false, model.mapping.new_submap_iters: 60}
 rows:
   - name: room
     config: ../configs/synthetic.yaml

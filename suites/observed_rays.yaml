@@ -1,8 +1,10 @@
 # Tracking's rays from every pixel (the paper) against only the pixels whose measured surface point lies in space a
 # keyframe observed (tracking.observed_voxel, 5 cm cells; beyond the paper), with mapping refining the current
 # frame's pose (the paper) or keeping it at its tracked pose (mapping.optimise_current false), on the demo room with
-# and without sensor noise (about 4 minutes a run), the TUM sample (about 2) and the 7-Scenes frames (about 8); one
-# thread per run, two at a time. Meshes are evaluated at `mute-slam eval`'s defaults.
+# and without sensor noise (about 4 minutes a run), the TUM sample (about 2), the 7-Scenes frames (about 8) and the
+# room's loop path (about 15); one thread per run, two at a time. Meshes are evaluated at `mute-slam eval`'s
+# defaults. Each config names both options, so the rows mean the same whatever the configs ship
+# (configs/synthetic.yaml ships the last since 2026-12-24).
 #   mute-slam benchmark suites/observed_rays.yaml --out bench/observed_rays
 name: observed_rays
 description: >-
@@ -10,9 +12,10 @@ description: >-
 threads: 1
 seeds: [0, 1, 2, 3]
 configs:
-  - name: as shipped
+  - name: every pixel, current frame refined
+    args: {model.tracking.observed_voxel: 0.0, model.mapping.optimise_current: true}
   - name: observed rays
-    args: {model.tracking.observed_voxel: 0.05}
+    args: {model.tracking.observed_voxel: 0.05, model.mapping.optimise_current: true}
   - name: observed rays, tracked pose kept
     args: {model.tracking.observed_voxel: 0.05, model.mapping.optimise_current: false}
 rows:
@@ -28,4 +31,7 @@ rows:
   - name: 7-Scenes redkitchen 600-999
     config: ../configs/7scenes.yaml
     root: ../../shared/data/7scenes_redkitchen_600_999
+    seeds: [0]
+  - name: room, loop path
+    config: ../configs/synthetic_loop.yaml
     seeds: [0]
