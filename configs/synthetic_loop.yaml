@@ -42,7 +42,11 @@ model:
   # Tracking starts from the constant-velocity guess refined by depth odometry (as configs/synthetic.yaml): one thread,
   # loop closure on, seeds 0 / 1 / 2: ATE 2.81 / 4.83 / 2.49 -> 1.32 / 0.95 / 0.86 cm (loops closed 1 / 1 / 1 ->
   # 1 / 1 / 0). With the drift gone, loop closure has little left to correct on this path.
-  tracking: {iters: 10, rays: 1000, n_stratified: 16, odometry: true}
+  # Tracking's rays from observed space and the current frame kept at its tracked pose in mapping, as
+  # configs/synthetic.yaml (its comment has the room's figures over 4 seeds): on this path, one thread, seed 0
+  # (suites/observed_rays.yaml), ATE 1.00 -> 0.84 cm (loops closed 1 -> 0), mesh accuracy / completion 1.57 / 2.09
+  # -> 1.16 / 1.56 cm, Depth L1 6.27 -> 3.78 cm.
+  tracking: {iters: 10, rays: 1000, n_stratified: 16, odometry: true, observed_voxel: 0.05}
   # Tracking at mapping's weights, as configs/synthetic.yaml (its comment has the room's figures): on this path,
   # one thread, seed 0 (suites/tracking_weights.yaml), ATE 4.37 -> 2.81 cm, mesh accuracy / completion 3.30 / 3.41
   # -> 3.11 / 3.07 cm (the reference weights' run closed its loop, this one none).
@@ -55,7 +59,7 @@ model:
       init_args: {weight: 5.0}
     - class_path: mute_slam.components.TSDFLoss
       init_args: {mid_weight: 200.0, tail_weight: 10.0}
-  mapping: {every: 5, iters: 20, rays: 2000, window: 20, first_iters: 100, lr_pose: 2.0e-4}
+  mapping: {every: 5, iters: 20, rays: 2000, window: 20, first_iters: 100, lr_pose: 2.0e-4, optimise_current: false}
   bundle_adjustment: {enabled: true, every: 20, keyframes: 40, iters: 10, rays: 4000}
 submaps: {threshold: 0.25, expand: 1.5}
 keyframes: {every: 5}

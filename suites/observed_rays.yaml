@@ -31,7 +31,7 @@ rows:
   - name: 7-Scenes redkitchen 600-999
     config: ../configs/7scenes.yaml
     root: ../../shared/data/7scenes_redkitchen_600_999
-    seeds: [0]
+    seeds: [0, 1, 2, 3]
   - name: room, loop path
     config: ../configs/synthetic_loop.yaml
     seeds: [0]
