@@ -34,7 +34,11 @@ model:
   # Tracking starts from the paper's constant-velocity guess: refined by ICP of the last keyframe's depth
   # (tracking.odometry, which configs/synthetic.yaml and configs/tum.yaml take) it tracked worse on every seed here,
   # seeds 0-3, one thread: ATE 3.16 -> 3.77 cm (suites/odometry.yaml).
-  tracking: {iters: 10, rays: 1000, border: 20, n_stratified: 16}
+  # Tracking's rays only from pixels that look into space a keyframe observed (5 cm cells, tracking.observed_voxel,
+  # beyond the paper): seeds 0-3, one thread per run, two at a time (suites/observed_rays.yaml), ATE 3.31 / 3.06 /
+  # 3.22 / 3.05 -> 2.95 / 3.19 / 2.96 / 2.90 cm, mean 3.16 -> 3.00. Keeping the current frame at its tracked pose in
+  # mapping as well (as configs/synthetic.yaml) went the other way on seed 0 (3.42 cm), so mapping refines it here.
+  tracking: {iters: 10, rays: 1000, border: 20, n_stratified: 16, observed_voxel: 0.05}
   # Tracking on depth alone (the reference weights without the colour term): 7-Scenes' colour comes from a
   # second camera that the data set does not register to depth, so the colour loss pulls the pose toward a
   # misaligned image. redkitchen 600-999, seeds 0 / 1, one thread per run, two at a time: colour weight 5 (the
