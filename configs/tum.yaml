@@ -34,8 +34,12 @@ model:
   # The initial pose is refined by ICP of the last keyframe's depth (tracking.odometry; configs/synthetic.yaml says
   # why): fr1/xyz sample, seeds 0-3, one thread per run (suites/odometry.yaml): ATE 0.72 -> 0.58 cm mean, better on
   # every seed.
+  # Tracking's rays from observed space and the current frame kept at its tracked pose in mapping, as
+  # configs/synthetic.yaml: seeds 0-3, one thread per run, two at a time (suites/observed_rays.yaml), ATE 0.58 /
+  # 0.57 / 0.57 / 0.59 -> 0.55 / 0.54 / 0.56 / 0.57 cm, better on every seed (observed rays alone, seeds 0 / 1:
+  # 0.58 / 0.58).
   tracking: {iters: 20, rays: 2000, border: 20, lr_translation: 0.01, lr_rotation: 0.002, n_stratified: 16,
-             odometry: true}
+             odometry: true, observed_voxel: 0.05}
   # Tracking on depth alone (the reference weights without the colour term), as configs/7scenes.yaml: on the
   # fr1/xyz sample (32 frames), seeds 0 / 1, one thread per run, two at a time: colour weight 5 (the reference)
   # 1.12 / 1.21 cm, 1 0.92 / 0.98, 0 0.76 / 0.96. Kinect v1 colour is registered to depth only approximately and
@@ -48,7 +52,7 @@ model:
       init_args: {weight: 1.0}
     - class_path: mute_slam.components.TSDFLoss
       init_args: {mid_weight: 200.0, tail_weight: 50.0}
-  mapping: {every: 5, iters: 20, rays: 2000, window: 20, first_iters: 100}
+  mapping: {every: 5, iters: 20, rays: 2000, window: 20, first_iters: 100, optimise_current: false}
   bundle_adjustment: {enabled: true, every: 20, keyframes: 40, iters: 10, rays: 4000}
 submaps: {threshold: 0.25, expand: 3.0}
 keyframes: {every: 5}

@@ -27,7 +27,6 @@ rows:
   - name: TUM fr1/xyz 37
     config: ../configs/tum.yaml
     root: ../../shared/data/tum_fr1_xyz_37
-    seeds: [0, 1]
   - name: 7-Scenes redkitchen 600-999
     config: ../configs/7scenes.yaml
     root: ../../shared/data/7scenes_redkitchen_600_999
