@@ -8,7 +8,7 @@ description: >-
   The apartment tracked from the paper's guess over every pixel, or from depth odometry over observed space with the
   current frame kept at its tracked pose.
 threads: 1
-seeds: [0]
+seeds: [0, 1]
 configs:
   - name: as shipped
     args: {model.tracking.odometry: false, model.tracking.observed_voxel: 0.0, model.mapping.optimise_current: true}
