@@ -3,8 +3,8 @@
 # frame's pose (the paper) or keeping it at its tracked pose (mapping.optimise_current false), on the demo room with
 # and without sensor noise (about 4 minutes a run), the TUM sample (about 2), the 7-Scenes frames (about 8) and the
 # room's loop path (about 15); one thread per run, two at a time. Meshes are evaluated at `mute-slam eval`'s
-# defaults. Each config names both options, so the rows mean the same whatever the configs ship
-# (configs/synthetic.yaml ships the last since 2026-12-24).
+# defaults. Each config names both options, so the rows mean the same whatever the configs ship (since
+# 2026-12-24 the synthetic and TUM configs ship the last, configs/7scenes.yaml the second).
 #   mute-slam benchmark suites/observed_rays.yaml --out bench/observed_rays
 name: observed_rays
 description: >-
@@ -30,7 +30,6 @@ rows:
   - name: 7-Scenes redkitchen 600-999
     config: ../configs/7scenes.yaml
     root: ../../shared/data/7scenes_redkitchen_600_999
-    seeds: [0, 1, 2, 3]
   - name: room, loop path
     config: ../configs/synthetic_loop.yaml
     seeds: [0]
