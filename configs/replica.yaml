@@ -27,7 +27,14 @@ model:
   renderer:
     class_path: mute_slam.components.TSDFRenderer
     init_args: {n_stratified: 32, n_surface: 8, truncation: 0.06, beta: 25.0}
-  tracking: {iters: 10, rays: 1000, border: 20, lr_translation: 0.002, lr_rotation: 0.001}
+  # Tracking as configs/synthetic.yaml (beyond the paper): the initial pose refined by depth odometry, rays only from
+  # pixels that look into space a keyframe observed, and (below) mapping keeps the current frame at its tracked pose.
+  # The room in this layout, 200 frames, seeds 0 / 1, one thread, two runs at a time (suites/replica_tracking.yaml):
+  # with sensor noise ATE 1.83 / 1.61 -> 0.91 / 1.60 cm, mesh accuracy / completion 2.12 / 2.17 -> 1.87 / 1.92 cm,
+  # Depth L1 5.87 -> 5.05 cm; without noise (as the Replica renders) ATE 1.58 / 1.55 -> 0.63 / 1.00 cm, accuracy /
+  # completion 1.92 / 2.00 -> 1.58 / 1.64 cm, completion ratio 98.0 -> 99.5 %; 2.5 -> 1.9 s/frame (with noise).
+  tracking: {iters: 10, rays: 1000, border: 20, lr_translation: 0.002, lr_rotation: 0.001, odometry: true,
+             observed_voxel: 0.05}
   # Mapping runs 20 iterations, not the paper's 10: at CPU budgets 10 leave the map under-fitted where tracking
   # needs it (as configs/synthetic.yaml found). The synthetic room in this layout (mute-slam synth --scene room
   # --frames 200, 640x480, noise on), seeds 0 / 1, one thread: ATE 6.88 / 4.05 cm with 10, 1.73 / 2.34 with 20,
@@ -41,7 +48,7 @@ model:
   # 82.1 -> 98.3 / 98.1 / 94.5 %, Depth L1 18.2 / 22.4 / 24.2 -> 5.1 / 5.2 / 7.8 cm, 5 sub-maps instead of 4, about
   # 1.25x the time per frame. Keeping rays by their surface (ray_end surface) or their TSDF band (band) instead
   # tracked far worse on one seed of two.
-  mapping: {every: 5, iters: 20, rays: 2000, window: 20, first_iters: 100}
+  mapping: {every: 5, iters: 20, rays: 2000, window: 20, first_iters: 100, optimise_current: false}
   bundle_adjustment: {enabled: true, every: 20, keyframes: 40, iters: 10, rays: 4000}
 submaps: {threshold: 0.2, expand: 1.0, depth_factor: 1.2}
 keyframes: {every: 5}
