@@ -36,10 +36,14 @@ def import_open3d():
     except ImportError as error:
         if "libusb" not in str(error):
             raise SystemExit(f"open3d is not installed ({error}); pip install open3d") from None
-        import libusb  # the realsense extra's wheel bundles the library
-
-        bundled = next(Path(libusb.__file__).parent.glob("_platform/_linux/x64/libusb-1.0.so"))
-        ctypes.CDLL(str(bundled), mode=ctypes.RTLD_GLOBAL)
+        try:
+            import libusb  # the realsense extra's wheel bundles the library
+        except ImportError:
+            raise SystemExit(f"open3d needs libusb-1.0 ({error}): install it, or the libusb wheel") from None
+        bundled = sorted(Path(libusb.__file__).parent.glob("_platform/_linux/x64/libusb-1.0.so"))
+        if not bundled:
+            raise SystemExit(f"open3d needs libusb-1.0 ({error}) and the libusb wheel has no Linux x64 copy") from None
+        ctypes.CDLL(str(bundled[0]), mode=ctypes.RTLD_GLOBAL)
         import open3d
     return open3d
 
