@@ -128,6 +128,17 @@ def merge(base: dict, overrides: dict) -> dict:
     return out
 
 
+def read_config(path: Path, root: str | None = None, max_frames: int | None = None) -> dict:
+    """The config at ``path`` with its data section's root and frame count overridden where given."""
+    config = yaml.safe_load(path.read_text())
+    data = config["data"].setdefault("init_args", {})
+    if max_frames:
+        data["max_frames"] = max_frames
+    if root:
+        data["root"] = root
+    return config
+
+
 def variant_config(config: dict, variant: dict) -> dict:
     """The config with a variant's overrides merged into ``model`` (and its ``_top`` ones at the top level, where
     the ``submaps:`` and ``keyframes:`` sections are)."""
@@ -239,11 +250,7 @@ def main() -> None:
                              "(does the frame time stay flat as the map grows?)")
     args = parser.parse_args()
     torch.set_num_threads(args.threads)
-    config = yaml.safe_load(args.config.read_text())
-    data = config["data"].setdefault("init_args", {})
-    data["max_frames"] = args.frames
-    if args.root:
-        data["root"] = args.root
+    config = read_config(args.config, args.root, args.frames)
     print(f"{args.config.name}, {args.frames} frames, {torch.get_num_threads()} threads")
     cpp_kernel.load()  # a first build (about 30 s) must not count as frame 0, as in fit's on_fit_start
     rounds = [{name: run(config, VARIANTS[name], growth=args.growth) for name in args.variants}

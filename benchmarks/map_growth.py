@@ -32,7 +32,7 @@ from pathlib import Path
 import torch
 import yaml
 
-from frame_time import REPO, VARIANTS, PhaseTimer, apply_switches, build, variant_config
+from frame_time import REPO, VARIANTS, PhaseTimer, apply_switches, build, read_config, variant_config
 from mute_slam.atomic import atomic_write
 from mute_slam.checkpoint import restore_system
 from mute_slam.encoding import cpp_kernel
@@ -137,11 +137,7 @@ def main() -> None:
     args = parser.parse_args()
     torch.set_num_threads(args.threads)
     at = sorted(args.at)
-    config = yaml.safe_load(args.config.read_text())
-    data = config["data"].setdefault("init_args", {})
-    data["max_frames"] = at[-1] + args.frames
-    if args.root:
-        data["root"] = args.root
+    config = read_config(args.config, args.root, at[-1] + args.frames)
     print(f"{args.config.name}, states after frames {at}, {args.frames} frames each, {args.rounds} rounds, "
           f"{torch.get_num_threads()} threads")
     cpp_kernel.load()
@@ -149,7 +145,7 @@ def main() -> None:
     torch.manual_seed(0)
     system, dataset = build(config, {})
     # The states depend on the config (not on how many frames are timed after them) and the thread count.
-    data_options = {k: v for k, v in data.items() if k != "max_frames"}
+    data_options = {k: v for k, v in config["data"]["init_args"].items() if k != "max_frames"}
     key = {"config": yaml.safe_dump({**config, "data": {**config["data"], "init_args": data_options}}), "at": at,
            "threads": torch.get_num_threads()}
     kept = torch.load(args.keep, weights_only=False) if args.keep and args.keep.exists() else None

@@ -24,7 +24,6 @@ import time
 from pathlib import Path
 
 import numpy as np
-import yaml
 
 REPO = Path(__file__).resolve().parents[1]
 
@@ -63,19 +62,13 @@ def main() -> None:
     o3d.utility.set_verbosity_level(o3d.utility.VerbosityLevel.Error)
 
     import torch
+    from frame_time import read_config  # imports torch: after OMP_NUM_THREADS is set
 
-    import mute_slam  # noqa: F401 - CPU set-up
     from mute_slam.metrics.trajectory_report import trajectory_ate
     from mute_slam.run_config import instantiate_data
     from mute_slam.trajectory import Trajectory
 
-    config = yaml.safe_load(args.config.read_text())
-    data = config["data"].setdefault("init_args", {})
-    if args.frames:
-        data["max_frames"] = args.frames
-    if args.root:
-        data["root"] = args.root
-    dataset = instantiate_data(config).dataset
+    dataset = instantiate_data(read_config(args.config, args.root, args.frames)).dataset
     first = dataset[0]
     camera = first.camera
     intrinsic = o3d.core.Tensor([[camera.fx, 0, camera.cx], [0, camera.fy, camera.cy], [0, 0, 1]],

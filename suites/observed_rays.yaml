@@ -4,7 +4,7 @@
 # and without sensor noise (about 4 minutes a run), the TUM sample (about 2), the 7-Scenes frames (about 8) and the
 # room's loop path (about 15); one thread per run, two at a time. Meshes are evaluated at `mute-slam eval`'s
 # defaults. Each config names both options, so the rows mean the same whatever the configs ship (since
-# 2026-12-24 the synthetic and TUM configs ship the last, configs/7scenes.yaml the second).
+# 2026-12-24 the synthetic, Replica and TUM configs ship the last, configs/7scenes.yaml the second).
 #   mute-slam benchmark suites/observed_rays.yaml --out bench/observed_rays
 name: observed_rays
 description: >-

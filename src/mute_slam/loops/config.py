@@ -38,7 +38,7 @@ class TrackingConfig:
             least 30 % of the pixels do (:class:`mute_slam.loops.observed_space.ObservedSpace`; beyond the
             paper); 0 draws from every pixel, as the paper. Rays into space no keyframe saw meet a map that has
             not learned it and pull the pose back toward the last keyframes' view (0.05 in the synthetic,
-            TUM and 7-Scenes configs; ``suites/observed_rays.yaml``).
+            Replica, TUM and 7-Scenes configs; ``suites/observed_rays.yaml``, ``suites/replica_tracking.yaml``).
         lr_decay: the learning rates decay exponentially to this fraction by the last iteration (1 = off).
         outlier_factor: rays whose depth error exceeds this many times the median are left out (reference
             code: 20; 0 = keep all).
@@ -105,7 +105,7 @@ class MappingConfig:
             ended 0.26-0.37 degrees behind in yaw, their neighbours 0.01-0.08). Off, the frame keeps its tracked
             pose until a later window refines it as a keyframe. Alone that measured mixed (better with exact
             depth, worse with sensor noise; ``suites/current_pose.yaml``); with ``tracking.observed_voxel`` it is
-            better either way (``suites/observed_rays.yaml``), so the synthetic configs and TUM's turn it off.
+            better either way (``suites/observed_rays.yaml``), so the synthetic, Replica and TUM configs turn it off.
         current_frame_share: fraction of the rays drawn from the current frame (the rest split over the
             keyframes); the paper leaves the split open, and an even split starves newly seen regions.
         n_stratified: free-space samples per ray in mapping and global BA (N_g); None = the renderer's. Fewer
