@@ -7,7 +7,7 @@ front.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import torch
 
@@ -33,9 +33,12 @@ class PhaseResult:
 class TrackingResult(PhaseResult):
     """Args:
         pose: the tracked camera-to-world pose (the lowest-loss iterate).
+        watched: at every iteration in ``losses``, the sum of the terms the lost-camera watch counts (empty:
+            it reads ``losses``).
     """
 
     pose: torch.Tensor
+    watched: list[float] = field(default_factory=list)
 
 
 @dataclass

@@ -26,7 +26,8 @@ class Objective(nn.Module):
     whose rendered depth misses the measured one by that many times the median miss are left out too (the
     reference tracker's rule, 20x): rays into space the map has not learned yet, or onto moving or badly
     measured surfaces, would otherwise drag the pose. Without a term that reads colour (depth-only tracking),
-    colour is not rendered at all.
+    colour is not rendered at all. ``last_watched`` is the last value's sum over the terms tracking's lost-camera
+    watch counts (``Loss.watched``; all of them if it counts none).
 
     Args:
         losses: the weighted terms (:mod:`mute_slam.components.losses`).
@@ -46,6 +47,7 @@ class Objective(nn.Module):
         self.losses = nn.ModuleList(losses)
         self.outlier_factor, self.ray_end = outlier_factor, ray_end
         self.reads_color = any(getattr(loss, "reads_color", True) for loss in losses)
+        self.last_watched: torch.Tensor | None = None
 
     def forward(self, scene: Scene, origins: torch.Tensor, directions: torch.Tensor, rgb: torch.Tensor,
                 depth: torch.Tensor) -> torch.Tensor | None:
@@ -64,4 +66,8 @@ class Objective(nn.Module):
             inlier = miss < self.outlier_factor * miss.median()
             if bool(inlier.any()):
                 output, rgb, depth = output.select(inlier), rgb[inlier], depth[inlier]
-        return sum(loss(output, rgb, depth) for loss in self.losses)
+        terms = [loss(output, rgb, depth) for loss in self.losses]
+        total = sum(terms)
+        watched = [term.detach() for term, loss in zip(terms, self.losses) if getattr(loss, "watched", True)]
+        self.last_watched = sum(watched) if watched else total.detach()
+        return total

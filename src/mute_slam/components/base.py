@@ -125,9 +125,12 @@ class Loss(nn.Module):
 
     ``reads_color``: whether the term reads the rendered colour. An objective none of whose terms does
     renders without colour (half the encoding and decoding work); a term that does not say is taken to.
+    ``watched``: whether tracking's lost-camera watch counts the term (:class:`mute_slam.loops.tracking_watch.
+    TrackingWatch`); a term that does not say is counted.
     """
 
     reads_color = True
+    watched = True
 
     def forward(self, output: RenderOutput, rgb: torch.Tensor, depth: torch.Tensor) -> torch.Tensor:
         """Scalar loss, already multiplied by its weight.

@@ -60,6 +60,11 @@ class DepthLoss(Loss):
 class FreeSpaceLoss(Loss):
     """L_fs: samples farther than delta from the surface should have TSDF 1.
 
+    The lost-camera watch does not count it (``watched``): where the camera moves into space inside a sub-map
+    that no keyframe's rays crossed, every ray's first samples meet a field that has not learned it, and the
+    term rises 20-400x at the right pose while the depth, TSDF and colour terms stay (the room in the Replica
+    layout, frames 61-65, until mapping at frame 65 trains that space).
+
     Args:
         weight: lambda_fs.
         region: ``both`` sides of the band as the paper writes (|z - d| > delta), or only ``front``
@@ -71,6 +76,7 @@ class FreeSpaceLoss(Loss):
     """
 
     reads_color = False
+    watched = False
 
     def __init__(self, weight: float = 5.0, region: Literal["both", "front"] = "front", margin: float = 1.0) -> None:
         super().__init__()

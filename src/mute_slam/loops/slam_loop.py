@@ -192,7 +192,7 @@ class SLAMLoop:
             self.relocaliser.relocalised.append(frame.index)
             self.motion_reset = True
             return TrackingResult(lost.losses + attempt.losses, lost.iterations + attempt.iterations,
-                                  lost.seconds + attempt.seconds, attempt.pose)
+                                  lost.seconds + attempt.seconds, attempt.pose, lost.watched + attempt.watched)
         return lost
 
     def map_side(self, state: SLAMState, optimiser: MapOptimiser, frame: Frame, hooks: SLAMHooks) -> None:

@@ -63,6 +63,7 @@ class TrackingLoop(Loop):
             pixels = self.observed.select(pixels, self.frame.depth, self.frame.camera, self.initial_pose)
         self.best_loss, self.best_pose = float("inf"), self.initial_pose.clone()
         self.losses: list[float] = []
+        self.watched: list[float] = []
         self.converged = False
         # The paper samples N_cam pixels once and optimises the pose on them; with the same rays (and
         # strata centres, no jitter) every iteration, losses are comparable and the best pose is meaningful.
@@ -80,6 +81,7 @@ class TrackingLoop(Loop):
             return
         value = float(loss.detach())
         self.losses.append(value)
+        self.watched.append(float(self.objective.last_watched))
         if value < self.best_loss:
             self.best_loss, self.best_pose = value, pose.detach().clone()
         self.optimizer.zero_grad(set_to_none=True)
@@ -98,4 +100,4 @@ class TrackingLoop(Loop):
         self.converged = moved < self.config.stop_below
 
     def on_run_end(self) -> TrackingResult:
-        return TrackingResult(self.losses, self.iteration, self.seconds, self.best_pose)
+        return TrackingResult(self.losses, self.iteration, self.seconds, self.best_pose, self.watched)

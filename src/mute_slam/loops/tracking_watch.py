@@ -12,12 +12,15 @@ from mute_slam.structures import Frame
 
 
 class TrackingWatch:
-    """Compares each frame's tracking loss (its best iterate) with the median of the frames before. A loss
-    ``factor`` times that median means the camera moved further than tracking could follow (or the view left
-    the map): the pose, and the map built from it, are likely wrong from there. It warns once when that starts
-    and once when the loss is back to normal, and counts the frames in between (``metrics.json``).
+    """Compares each frame's tracking loss (its lowest over the iterations) with the median of the frames before.
+    A loss ``factor`` times that median means the camera moved further than tracking could follow (or the view
+    left the map): the pose, and the map built from it, are likely wrong from there. It warns once when that
+    starts and once when the loss is back to normal, and counts the frames in between (``metrics.json``).
 
-    On the synthetic room the loss of a normal frame stayed within 4x the median of the 20 before it.
+    The loss it reads leaves out the terms that say they are not watched (``Loss.watched``: the free-space term,
+    which rises at the right pose where the camera enters space the map has not learned; the room in the
+    Replica layout warned at frames 61-65 of every run, the poses as good as their neighbours'). On the
+    synthetic room the loss of a normal frame stayed within 4x the median of the 20 before it.
 
     Args:
         factor: how many times the recent median counts as lost (0 = off).
@@ -34,16 +37,21 @@ class TrackingWatch:
     def _typical(self) -> float | None:
         return statistics.median(self.recent) if len(self.recent) >= self.warmup else None
 
+    @staticmethod
+    def _loss(result: TrackingResult) -> float | None:
+        values = result.watched or result.losses
+        return min(values) if values else None
+
     def suspect(self, result: TrackingResult) -> bool:
         """Whether ``result`` would count as lost (judges without recording anything)."""
-        typical = self._typical()
-        return bool(self.factor and result.losses and typical is not None and min(result.losses) > self.factor * typical)
+        loss, typical = self._loss(result), self._typical()
+        return bool(self.factor and loss is not None and typical is not None and loss > self.factor * typical)
 
     def check(self, frame: Frame, result: TrackingResult) -> bool:
         """Judge ``frame``; returns whether it counts as lost."""
-        if not self.factor or not result.losses:
+        loss, typical = self._loss(result), self._typical()
+        if not self.factor or loss is None:
             return False
-        loss, typical = min(result.losses), self._typical()
         lost = self.suspect(result)
         if lost and not self.streak:
             warnings.warn(f"{frame.describe()}: tracking loss {loss:.3g} is {loss / typical:.0f}x the recent median "
