@@ -33,6 +33,8 @@ model:
   # with sensor noise ATE 1.83 / 1.61 -> 0.91 / 1.60 cm, mesh accuracy / completion 2.12 / 2.17 -> 1.87 / 1.92 cm,
   # Depth L1 5.87 -> 5.05 cm; without noise (as the Replica renders) ATE 1.58 / 1.55 -> 0.63 / 1.00 cm, accuracy /
   # completion 1.92 / 2.00 -> 1.58 / 1.64 cm, completion ratio 98.0 -> 99.5 %; 2.5 -> 1.9 s/frame (with noise).
+  # Since the lost-camera watch stopped flagging frames 61-65 (docs/measurements.md, "The lost-camera watch without
+  # the free-space term"), the runs part from there: the options now give 1.02 / 1.88 and 0.77 / 0.93 cm.
   tracking: {iters: 10, rays: 1000, border: 20, lr_translation: 0.002, lr_rotation: 0.001, odometry: true,
              observed_voxel: 0.05}
   # Mapping runs 20 iterations, not the paper's 10: at CPU budgets 10 leave the map under-fitted where tracking
