@@ -25,12 +25,15 @@ trainer:
 # Tracking renders 16 free-space samples per ray instead of the renderer's 32 (mapping keeps 32): the pose
 # gradient comes from the samples near the surface. fr1/xyz sample, 2 seeds: ATE 1.26 +- 0.11 cm with 32,
 # 1.06 +- 0.15 with 16 (suites/tracking_samples.yaml); tracking 2.03 -> 1.14 s/frame (benchmarks/frame_time.py).
-# Colour at every sample (color_min_weight 0): over six seeds, one thread, ATE 1.10 cm mean against 1.14 with
-# colour only where weight >= 1e-4, which is 14 % faster (suites/color_samples.yaml; README, Frame time).
+# Colour only at samples with compositing weight >= 1e-4 (color_min_weight; the first frame's mapping at every
+# sample), as configs/synthetic.yaml and configs/7scenes.yaml. With the tracking below (odometry, observed rays,
+# depth only), seeds 0-3, one thread per run, two at a time (suites/color_samples.yaml): ATE 0.52 / 0.56 / 0.52 /
+# 0.58 cm (mean 0.545) against 0.55 / 0.54 / 0.56 / 0.56 (0.553) with colour at every sample, 4.56 against 5.02
+# s/frame, peak RSS 896 against 998 MB. Before those options, over six seeds, 1.14 against 1.10 cm, so it was off.
 model:
   renderer:
     class_path: mute_slam.components.TSDFRenderer
-    init_args: {n_stratified: 32, n_surface: 8, truncation: 0.06, beta: 25.0}
+    init_args: {n_stratified: 32, n_surface: 8, truncation: 0.06, beta: 25.0, color_min_weight: 1.0e-4}
   # The initial pose is refined by ICP of the last keyframe's depth (tracking.odometry; configs/synthetic.yaml says
   # why): fr1/xyz sample, seeds 0-3, one thread per run (suites/odometry.yaml): ATE 0.72 -> 0.58 cm mean, better on
   # every seed.
