@@ -1,6 +1,7 @@
 # MUTE-SLAM on Replica (NICE-SLAM render layout): the paper's Replica hyper-parameters
 # (P 0.2, l 1 m, N_d 8, tracking 10 x 1000, mapping 2000 rays every 5 frames, BA every 20 frames, G 40), but
-# 20 mapping iterations instead of 10 and allocation over the rays' far bounds (both below).
+# 20 mapping iterations instead of 10, allocation over the rays' far bounds and the synthetic config's tracking
+# (depth odometry, observed rays, mapping's loss weights; all below).
 # mute-slam fit --config configs/replica.yaml --data.root /path/to/Replica/room0
 seed_everything: 0
 trainer:
@@ -37,6 +38,22 @@ model:
   # the free-space term"), the runs part from there: the options now give 1.02 / 1.88 and 0.77 / 0.93 cm.
   tracking: {iters: 10, rays: 1000, border: 20, lr_translation: 0.002, lr_rotation: 0.001, odometry: true,
              observed_voxel: 0.05}
+  # Tracking on the four terms at mapping's weights (RGB 5, depth 0.1, free space 5, TSDF 200 / 10), as
+  # configs/synthetic.yaml, instead of the reference code's tracking weights (depth 1, free space 10, TSDF tail 50):
+  # the pose asks of the field what mapping fitted it to (docs/measurements.md, "Tracking at mapping's weights").
+  # The room in this layout without noise (as the Replica renders), seeds 0 / 1, one thread, two at a time
+  # (suites/replica_weights.yaml, its noise-off row): ATE 0.67 / 1.17 -> 0.51 / 0.74 cm, accuracy / completion
+  # 1.24 / 1.28 and 1.95 / 2.00 -> 0.92 / 1.01 and 1.45 / 1.50 cm, Depth L1 4.77 / 5.18 -> 4.04 / 4.39 cm,
+  # completion ratio 99.79 / 99.36 -> 99.49 / 99.70 %, 4.9 -> 4.4 s/frame.
+  tracking_losses:
+    - class_path: mute_slam.components.RGBLoss
+      init_args: {weight: 5.0}
+    - class_path: mute_slam.components.DepthLoss
+      init_args: {weight: 0.1}
+    - class_path: mute_slam.components.FreeSpaceLoss
+      init_args: {weight: 5.0}
+    - class_path: mute_slam.components.TSDFLoss
+      init_args: {mid_weight: 200.0, tail_weight: 10.0}
   # Mapping runs 20 iterations, not the paper's 10: at CPU budgets 10 leave the map under-fitted where tracking
   # needs it (as configs/synthetic.yaml found). The synthetic room in this layout (mute-slam synth --scene room
   # --frames 200, 640x480, noise on), seeds 0 / 1, one thread: ATE 6.88 / 4.05 cm with 10, 1.73 / 2.34 with 20,
