@@ -186,3 +186,23 @@ def test_slabs_give_the_mesh_of_one_call_over_the_whole_grid():
     assert len(ours) == len(theirs)
     assert cKDTree(ours).query(theirs)[0].max() < 1e-4 and cKDTree(theirs).query(ours)[0].max() < 1e-4
     assert np.isclose(trimesh.Trimesh(verts, faces).area, trimesh.Trimesh(slab_verts, slab_faces).area)
+
+
+def test_a_slab_whose_sign_changes_all_lie_outside_the_mask_gives_no_face():
+    """The final mesh of a run failed so (2026-12-24, the demo room at 10 mapping iterations): a slab held negative
+    and positive known nodes, but no cube with eight known corners crossed zero; scikit-image raises then."""
+    from mute_slam.mesh.extraction import slab_marching_cubes
+
+    shape = (4, 6, 3)
+    tsdf = torch.ones(shape)
+    tsdf[:, :2] = -0.5  # a solid block at y = 0, 1; free space at y = 4, 5; y = 2, 3 unknown
+    known = torch.ones(shape, dtype=torch.bool)
+    known[:, 2:4] = False
+    linear = known.reshape(-1).nonzero()[:, 0]
+    verts, faces = slab_marching_cubes(linear, tsdf.reshape(-1)[linear], shape, slab=2)
+    assert verts.shape == (0, 3) and faces.shape == (0, 3)
+
+    known[:, 2] = True  # the plane y = 2 known (positive): the cubes between y = 1 and 2 now cross zero
+    linear = known.reshape(-1).nonzero()[:, 0]
+    verts, faces = slab_marching_cubes(linear, tsdf.reshape(-1)[linear], shape, slab=2)
+    assert len(faces) > 0 and np.allclose(verts[:, 1], 1 + 1 / 3)

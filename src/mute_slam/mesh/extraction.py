@@ -81,7 +81,12 @@ def slab_marching_cubes(linear: torch.Tensor, tsdf: torch.Tensor, shape: tuple[i
         mask = whole_cubes(known)
         if not (volume.min() < 0 < volume.max()) or not bool(mask.any()):
             continue
-        verts, tris, _, _ = marching_cubes(volume.numpy(), level=0.0, mask=mask.numpy())
+        try:
+            verts, tris, _, _ = marching_cubes(volume.numpy(), level=0.0, mask=mask.numpy())
+        except RuntimeError as error:  # scikit-image's word for "no face": the sign changes all lie outside the mask
+            if "No surface found" not in str(error):
+                raise
+            continue
         verts[:, 0] += start
         vertices.append(verts)
         faces.append(tris + count)
