@@ -218,6 +218,19 @@ def test_broken_checkpoint_is_one_line_for_mesh_and_for_resume(tmp_path, capsys,
     assert version_folders(tmp_path / "runs", "tum") == ["version_0"]  # no new folder for a failed resume
 
 
+def test_resuming_a_run_that_ended_says_nothing_is_left_and_how_to_mesh_it(tmp_path, capsys):
+    """Lightning would return at once from a checkpoint saved after the last frame, without the end-of-run
+    outputs and with exit status 0 (a benchmark run whose final mesh had failed so retried in vain)."""
+    root, runs = tum_copy(tmp_path), tmp_path / "runs"
+    assert run_cli(fit_args("tum.yaml", root, runs), capsys)[0] == 0
+    ckpt = runs / "tum" / "version_0" / "checkpoints" / "last.ckpt"
+    assert frames_done(read_checkpoint(ckpt)) == 3
+    code, err, _ = run_cli(fit_args("tum.yaml", root, runs, "--ckpt_path", "last"), capsys)
+    assert_one_line_error(code, err, 2, f"{ckpt} was saved at the end of its run (3 frames",
+                          f"mute-slam mesh --ckpt {ckpt}")
+    assert version_folders(runs, "tum") == ["version_0"]
+
+
 def test_a_torch_file_that_is_not_a_mute_slam_checkpoint(tmp_path, capsys):
     import torch
 

@@ -29,6 +29,12 @@ def frames_done(checkpoint: dict) -> int:
     return int(checkpoint["mute_slam"]["loop"]["frames_done"])
 
 
+def at_end(checkpoint: dict, max_epochs: int = 1) -> bool:
+    """Saved after the last frame (Lightning counts the pass over the frames done): a fit resumed from it has
+    nothing left to run, and Lightning would return at once without the end-of-run outputs."""
+    return int(checkpoint.get("epoch", 0)) >= max_epochs
+
+
 def restore_system(config: dict, checkpoint: dict):
     """A :class:`mute_slam.system.MuteSLAM` built from run-config sections (:func:`mute_slam.run_config.read_run_config`)
     with the checkpoint's sub-maps, decoders, poses and keyframes loaded (the optimiser's state is the caller's)."""

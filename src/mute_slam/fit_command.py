@@ -40,7 +40,7 @@ def resolve_resume(config) -> None:
     """``--ckpt_path last`` (or a checkpoint inside a run folder) continues that run in its own folder: the
     checkpoint path is made explicit and checked, the TensorBoard logger is pointed at the run's version and
     told to drop what the killed run logged after its checkpoint (TensorBoard's ``purge_step``)."""
-    from mute_slam.checkpoint import frames_done, read_checkpoint
+    from mute_slam.checkpoint import at_end, frames_done, read_checkpoint
 
     ckpt, init = config.get("ckpt_path"), _logger_args(config)
     if not ckpt:
@@ -53,6 +53,10 @@ def resolve_resume(config) -> None:
     else:
         path = Path(ckpt)
     checkpoint = read_checkpoint(path)
+    if at_end(checkpoint, config.trainer.get("max_epochs") or 1):
+        raise DataError(f"--ckpt_path {ckpt}: {path} was saved at the end of its run ({frames_done(checkpoint)} "
+                        f"frames, all tracked), so there is nothing left to resume; `mute-slam mesh --ckpt {path} "
+                        "--out mesh.ply` writes its map's mesh, and a fit without --ckpt_path starts a new run")
     config.ckpt_path = str(path)
     if runs is not None and path.parent.name == "checkpoints" and path.parent.parent.parent.resolve() == runs.resolve():
         init.version = path.parent.parent.name

@@ -15,7 +15,7 @@ from mute_slam.benchmark.compare import compare, format_comparison, read_results
 from mute_slam.benchmark.execute import last_error
 from mute_slam.benchmark.results import markdown, run_row, summary_rows, write_results
 from mute_slam.benchmark.suite import load_suite, slug
-from mute_slam.benchmark.worker import eval_argv
+from mute_slam.benchmark.worker import eval_argv, resumable
 from mute_slam.errors import DataError
 
 SUITES = REPO / "suites"
@@ -224,3 +224,19 @@ def test_execute_retries_a_crash_but_not_an_input_error(tmp_path, monkeypatch):
     record = execute_module.execute(spec, tmp_path / "other", retries=3)
     assert calls == [1] and record["status"] == "failed"
     assert record["error"] == "mute-slam fit: error: unknown option"
+
+
+def test_a_run_resumes_only_from_a_checkpoint_saved_mid_fit(tmp_path):
+    """One saved at the end (the fit failed after its last frame) has nothing left to run: the retry starts
+    anew. A truncated one is resumed, so that fit names the broken file."""
+    import torch
+
+    folder = tmp_path / "run"
+    assert not resumable(folder)
+    ckpt = folder / "version_0" / "checkpoints" / "last.ckpt"
+    ckpt.parent.mkdir(parents=True)
+    for epoch, expected in ((0, True), (1, False)):
+        torch.save({"epoch": epoch, "state_dict": {}, "mute_slam": {"loop": {"frames_done": 8}}}, ckpt)
+        assert resumable(folder) is expected
+    ckpt.write_bytes(b"PK\x03\x04truncated zip")
+    assert resumable(folder)

@@ -1,7 +1,7 @@
 """One benchmark run in its own process: ``python -m mute_slam.benchmark.worker FOLDER``.
 
 Reads ``FOLDER/spec.json``, runs a normal ``mute-slam fit`` into ``FOLDER/version_N`` (continuing from its
-``last.ckpt`` when an earlier attempt left one, skipping the fit when an earlier attempt finished it:
+``last.ckpt`` when an earlier attempt left one mid-fit, skipping the fit when an earlier attempt finished it:
 ``FOLDER/fit.json``), then ``mute-slam eval``, and writes ``FOLDER/result.json`` last: the run is done.
 Exit status: fit's or eval's (2 = the input is wrong, trying again will not help).
 """
@@ -14,7 +14,7 @@ from pathlib import Path
 
 from mute_slam.atomic import atomic_write_json
 from mute_slam.benchmark.suite import RunSpec
-from mute_slam.runs import versions
+from mute_slam.runs import latest_checkpoint, versions
 
 SPEC, RESULT, FIT_DONE = "spec.json", "result.json", "fit.json"
 
@@ -52,9 +52,23 @@ def fit_argv(spec: RunSpec, folder: Path) -> list[str]:
         argv.append(f"--data.root={spec.root}")
     argv += [f"--seed_everything={spec.seed}", f"--model.seed={spec.seed}",
              f"--trainer.logger.init_args.save_dir={folder.parent}", f"--trainer.logger.init_args.name={folder.name}"]
-    if any((run / "checkpoints" / "last.ckpt").is_file() for run in versions(folder)):
+    if resumable(folder):
         argv += ["--ckpt_path", "last"]
     return argv
+
+
+def resumable(folder: Path) -> bool:
+    """Whether the newest ``last.ckpt`` under ``folder`` is from the middle of a fit. One saved at the end (the
+    fit failed after its last frame, in the final mesh say) has nothing left to run: the fit starts anew."""
+    from mute_slam.checkpoint import at_end, read_checkpoint
+    from mute_slam.errors import DataError
+
+    if not any(folder.glob("*/checkpoints/last.ckpt")):
+        return False
+    try:
+        return not at_end(read_checkpoint(latest_checkpoint(folder)))  # the one fit's --ckpt_path last takes
+    except DataError:  # truncated by a kill while written: fit says so, and the attempt fails with its words
+        return True
 
 
 def eval_argv(spec: RunSpec, run: Path) -> list[str]:
