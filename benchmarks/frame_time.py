@@ -68,8 +68,8 @@ VARIANTS: dict[str, dict] = {
     "current_refined": {"mapping": {"optimise_current": True}},  # mapping refines the current frame's pose (the paper)
     # both as the paper: the demo config before 2026-12-24's observed rays
     "paper_rays_current": {"tracking": {"observed_voxel": 0.0}, "mapping": {"optimise_current": True}},
-    "mapping_iters_20": {"mapping": {"iters": 20}},  # the paper's mapping budget on TUM and Replica
-    "mapping_iters_10": {"mapping": {"iters": 10}},  # half of it (configs/tum_fast.yaml)
+    "mapping_iters_20": {"mapping": {"iters": 20}},  # the reference code's TUM budget (tum, replica, synthetic configs)
+    "mapping_iters_10": {"mapping": {"iters": 10}},  # half of it (suites/mapping_budgets.yaml: a trade-off)
 }
 
 # Op categories of the profile, by op-name fragment (first match wins), self CPU time.
