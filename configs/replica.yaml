@@ -44,7 +44,9 @@ model:
   # The room in this layout without noise (as the Replica renders), seeds 0 / 1, one thread, two at a time
   # (suites/replica_weights.yaml, its noise-off row): ATE 0.67 / 1.17 -> 0.51 / 0.74 cm, accuracy / completion
   # 1.24 / 1.28 and 1.95 / 2.00 -> 0.92 / 1.01 and 1.45 / 1.50 cm, Depth L1 4.77 / 5.18 -> 4.04 / 4.39 cm,
-  # completion ratio 99.79 / 99.36 -> 99.49 / 99.70 %, 4.9 -> 4.4 s/frame.
+  # completion ratio 99.79 / 99.36 -> 99.49 / 99.70 %, 4.9 -> 4.4 s/frame. With noise (its other row): ATE
+  # 1.02 / 1.88 -> 0.86 / 1.20 cm, accuracy / completion 2.08 / 2.16 and 2.52 / 2.58 -> 1.36 / 1.41 and 1.75 / 1.80
+  # cm, completion ratio 97.3 / 88.6 -> 99.6 / 99.2 %, Depth L1 5.66 / 6.14 -> 4.21 / 4.77 cm.
   tracking_losses:
     - class_path: mute_slam.components.RGBLoss
       init_args: {weight: 5.0}
