@@ -124,9 +124,15 @@ def test_live_fit_drops_frames_and_stops_cleanly_on_ctrl_c(frames, tmp_path, mon
 
     player = software.play(ctrl_c_after_three_frames)
     monkeypatch.chdir(tmp_path)
-    code = cli(["fit", "--config", str(REPO / "configs" / "realsense.yaml"), "--data.width=80", "--data.height=60",
-                "--model.mapping.first_iters=20", "--model.mapping.iters=5", "--model.tracking.iters=5",
-                "--model.tracking.border=4", f"--trainer.logger.init_args.save_dir={tmp_path / 'runs'}"])
+    # A shell that starts the tests in the background (``make test &``) leaves SIGINT ignored, and fit then
+    # leaves Ctrl-C alone (it was not meant for it): the stream would never stop.
+    restore = signal.signal(signal.SIGINT, signal.default_int_handler)
+    try:
+        code = cli(["fit", "--config", str(REPO / "configs" / "realsense.yaml"), "--data.width=80", "--data.height=60",
+                    "--model.mapping.first_iters=20", "--model.mapping.iters=5", "--model.tracking.iters=5",
+                    "--model.tracking.border=4", f"--trainer.logger.init_args.save_dir={tmp_path / 'runs'}"])
+    finally:
+        signal.signal(signal.SIGINT, restore)
     player.join(timeout=10)
     assert code == 0 and interrupted.is_set()
     [run] = (tmp_path / "runs" / "realsense").glob("version_*")
