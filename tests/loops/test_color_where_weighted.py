@@ -23,3 +23,14 @@ def test_the_first_frame_maps_with_colour_everywhere_and_later_phases_where_weig
     assert {"tracking 1", "mapping 1", "mapping 2", "bundle adjustment 2"} <= set(floors)
     assert all(f == {1e-4} for f in floors.values()), floors
     assert model.scene.renderer.color_min_weight == 1e-4
+
+
+def test_first_color_iters_limits_colour_everywhere_to_the_first_iterations(tmp_path):
+    data = SyntheticDataset("room", 2, 48, 36, root=tmp_path)
+    model = MuteSLAM(renderer=TSDFRenderer(color_min_weight=1e-4), tracking=TrackingConfig(iters=2, rays=100),
+                     mapping=MappingConfig(every=1, first_iters=5, first_color_iters=2, iters=3, rays=200),
+                     bundle_adjustment=BundleAdjustmentConfig(enabled=False))
+    seen = renderer_per_phase(model, [data[i] for i in range(2)], lambda renderer: renderer.color_min_weight)
+    first = [floor for name, index, floor in seen if (name, index) == ("mapping", 0)]
+    assert first == [0.0, 0.0, 1e-4, 1e-4, 1e-4]
+    assert [floor for name, index, floor in seen if (name, index) == ("mapping", 1)] == [1e-4] * 3

@@ -32,7 +32,8 @@ class TSDFRenderer(Renderer):
         color_min_weight: > 0 queries colour only at samples whose compositing weight is at least this (the
             rest add at most this much each to a rendered colour; with 1e-4, 12-13 % of the samples on the
             synthetic room) when the field can query colour alone (:class:`~mute_slam.components.base.Field`);
-            the first frame's mapping still queries colour everywhere (:meth:`Scene.color_everywhere`). A
+            the first frame's mapping still queries colour everywhere (:meth:`Scene.color_everywhere`;
+            ``mapping.first_color_iters`` limits that to its first iterations). A
             trade-off measured in the README (Benchmarks, Frame time); 0, the default, queries colour
             everywhere, in the one pass it shares with the TSDF.
     """

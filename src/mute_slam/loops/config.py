@@ -62,6 +62,7 @@ class TrackingConfig:
     iters: int = 10
     first_iters: int = 30
     first_lr_factor: float = 5.0
+    first_color_iters: int | None = None
     rays: int = 1000
     lr_rotation: float = 1e-3
     lr_translation: float = 2e-3
@@ -89,6 +90,12 @@ class MappingConfig:
         window: M, co-visible keyframes joining the current frame.
         first_iters: iterations of the first frame's initialisation.
         first_lr_factor: learning-rate multiplier during the initialisation.
+        first_color_iters: iterations of the initialisation that query colour at every sample where the renderer's
+            ``color_min_weight`` would skip the low-weight ones (None: all of them). The untrained map's TSDF is
+            saturated, so the colour loss's pull on it through those samples is not small at first
+            (:meth:`~mute_slam.map.scene.Scene.color_everywhere`); once the surface has formed it is. 20 takes the
+            TUM sample's first frame from 11.2 to 7.8 s, but whole runs were no faster side by side and the room's
+            ATE and mesh got worse (``suites/first_color.yaml``), so every config keeps None.
         new_submap_iters: iterations of the mapping run on the frame that created a sub-map (None: ``iters``).
             The new sub-map's tables start empty, and tracking the next frames against a half-fitted region
             drags the pose (the noise-off room: after sub-map 2 was made at frame 85, tracking moved each pose
@@ -133,6 +140,7 @@ class MappingConfig:
     window: int = 20
     first_iters: int = 100
     first_lr_factor: float = 5.0
+    first_color_iters: int | None = None
     new_submap_iters: int | None = None
     lr_decoder: float = 1e-3
     lr_tables: float = 5e-3

@@ -44,16 +44,18 @@ class JointOptimisationLoop(Loop):
     def configure(self, state: SLAMState, objective: Objective, optimiser: MapOptimiser,
                   window: list[FramePixels | Keyframe], iters: int, rays: int, optimise_poses: bool,
                   lr_pose: float, lr_factor: float = 1.0, last_share: float | None = None,
-                  n_stratified: int | None = None, color_everywhere: bool = False,
+                  n_stratified: int | None = None, color_everywhere_iters: int = 0,
                   optimise_last: bool = True) -> None:
         """``last_share``: fraction of the rays drawn from the last window entry (the current frame);
         None splits the rays evenly. ``n_stratified``: free-space samples per ray (None: the renderer's).
-        ``color_everywhere``: colour at every sample whatever the renderer's ``color_min_weight``.
+        ``color_everywhere_iters``: the first this many iterations query colour at every sample whatever the
+        renderer's ``color_min_weight``.
         ``optimise_last``: with ``optimise_poses``, the last window entry's pose is free too."""
         self.state, self.objective, self.optimiser = state, objective, optimiser
         self.window, self.iters, self.rays, self.last_share = window, iters, rays, last_share
         self.optimise_poses, self.lr_pose, self.lr_factor = optimise_poses, lr_pose, lr_factor
-        self.n_stratified, self.color_everywhere, self.optimise_last = n_stratified, color_everywhere, optimise_last
+        self.n_stratified, self.color_everywhere_iters = n_stratified, color_everywhere_iters
+        self.optimise_last = optimise_last
 
     @property
     def done(self) -> bool:
@@ -94,7 +96,7 @@ class JointOptimisationLoop(Loop):
                                                 torch.tensor(counts, device=device))
         origins, directions = world_rays(torch.cat(local), self._window_poses()[source_of_ray])
         scene = self.state.scene
-        with scene.stratified_samples(self.n_stratified), scene.color_everywhere(self.color_everywhere):
+        with scene.stratified_samples(self.n_stratified), scene.color_everywhere(self.iteration < self.color_everywhere_iters):
             loss = self.objective(scene, origins, directions, torch.cat(rgbs), torch.cat(depths))
         if loss is None:
             return

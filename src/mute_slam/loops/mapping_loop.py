@@ -69,6 +69,6 @@ class MappingLoop(JointOptimisationLoop):
             lr_factor=c.first_lr_factor if first else 1.0,
             last_share=c.current_frame_share,
             n_stratified=c.n_stratified,
-            color_everywhere=first,
+            color_everywhere_iters=(iters if c.first_color_iters is None else c.first_color_iters) if first else 0,
             optimise_last=c.optimise_current,
         )
