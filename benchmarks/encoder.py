@@ -4,7 +4,8 @@ One sub-map (TSDF + colour tri-plane encoders, paper sizing) over an 8 x 6 x 4 m
 samples = 64,000 ray-like points (sorted along rays from a camera inside the box), forward + backward
 with gradients for the tables and the points (as mapping with poses needs); the compiled kernel also with
 row-sparse table gradients (``mapping.sparse_tables``). Adam's step on the whole sub-map: the default and the
-fused step on dense gradients, and LazyAdam on the rows those points touch. Run: ``python benchmarks/encoder.py``.
+fused step on dense gradients, and LazyAdam on the rows those points touch. The tri-plane's per-plane
+coordinates (forward + backward) by column index lists against strided views. Run: ``python benchmarks/encoder.py``.
 """
 
 from __future__ import annotations
@@ -57,6 +58,19 @@ def encoder_step(submap: SubMap, points: torch.Tensor):
     return run
 
 
+def _index_list_planes(_, u: torch.Tensor) -> torch.Tensor:
+    """The tri-plane's coordinates by column index lists, as before 2026-12-25 (the same values)."""
+    return torch.stack([u[:, list(axes)] for axes in ((0, 1), (0, 2), (1, 2))], dim=1)
+
+
+def plane_step(planes, u: torch.Tensor, grad: torch.Tensor):
+    def run():
+        x = u.clone().requires_grad_()
+        planes(None, x).backward(grad)
+
+    return run
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--reps", type=int, default=7)
@@ -96,6 +110,12 @@ def main() -> None:
         lazy = make_adam(params, LazyAdam, lr=5e-3)
         adam_rows.append((f"Adam step, lazy ({100 * touched:.0f} % rows)", time_ms(lazy.step, args.reps)))
 
+    u = torch.rand(points.shape[0], 3)
+    grad = torch.rand(points.shape[0], 3, 2)
+    plane_rows = [(f"plane coordinates fwd+bwd, {label}", time_ms(plane_step(planes, u, grad), args.reps))
+                  for label, planes in (("column index lists", _index_list_planes),
+                                        ("strided views (shipped)", TriPlaneHashEncoder.grid_coordinates))]
+
     print(f"threads {torch.get_num_threads()}, points {points.shape[0]}, sub-map parameters {n_params / 1e6:.2f} M")
     naive = rows[0][1]
     print(f"{'variant':<46} {'median ms':>10} {'vs naive':>9}")
@@ -103,6 +123,8 @@ def main() -> None:
         print(f"{name:<46} {ms:>10.1f} {naive / ms:>8.1f}x")
     for name, ms in adam_rows:
         print(f"{name:<46} {ms:>10.1f} {adam_rows[0][1] / ms:>8.1f}x (vs default)")
+    for name, ms in plane_rows:
+        print(f"{name:<46} {ms:>10.2f} {plane_rows[0][1] / ms:>8.1f}x (vs index lists)")
     compiled = [ms for name, ms in rows if "compiled" in name]
     if compiled:
         print(f"speedup compiled vs naive: {naive / compiled[0]:.1f}x")
