@@ -62,7 +62,6 @@ class TrackingConfig:
     iters: int = 10
     first_iters: int = 30
     first_lr_factor: float = 5.0
-    first_color_iters: int | None = None
     rays: int = 1000
     lr_rotation: float = 1e-3
     lr_translation: float = 2e-3

@@ -96,7 +96,8 @@ class JointOptimisationLoop(Loop):
                                                 torch.tensor(counts, device=device))
         origins, directions = world_rays(torch.cat(local), self._window_poses()[source_of_ray])
         scene = self.state.scene
-        with scene.stratified_samples(self.n_stratified), scene.color_everywhere(self.iteration < self.color_everywhere_iters):
+        everywhere = self.iteration < self.color_everywhere_iters
+        with scene.stratified_samples(self.n_stratified), scene.color_everywhere(everywhere):
             loss = self.objective(scene, origins, directions, torch.cat(rgbs), torch.cat(depths))
         if loss is None:
             return
