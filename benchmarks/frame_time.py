@@ -70,9 +70,8 @@ VARIANTS: dict[str, dict] = {
     "paper_rays_current": {"tracking": {"observed_voxel": 0.0}, "mapping": {"optimise_current": True}},
     "mapping_iters_20": {"mapping": {"iters": 20}},  # the reference code's TUM budget (tum, replica, synthetic configs)
     "mapping_iters_10": {"mapping": {"iters": 10}},  # half of it (suites/mapping_budgets.yaml: a trade-off)
-    # the first frame's mapping: colour at every sample in all its iterations, or in the first 20 / 50 only
+    # the first frame's mapping: colour at every sample in all its iterations, or in the first 20 only
     "first_color_all": {"mapping": {"first_color_iters": None}},
-    "first_color_50": {"mapping": {"first_color_iters": 50}},
     "first_color_20": {"mapping": {"first_color_iters": 20}},
 }
 

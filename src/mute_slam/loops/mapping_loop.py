@@ -55,9 +55,10 @@ class MappingLoop(JointOptimisationLoop):
             window = sorted([others[i] for i in order[: self.config.window - 1]] + [newest], key=lambda k: k.index)
         window.append(FramePixels(frame))
         c = self.config
-        iters = c.iters
+        iters, color_everywhere_iters = c.iters, 0
         if first:
             iters = c.first_iters
+            color_everywhere_iters = iters if c.first_color_iters is None else c.first_color_iters
         elif created and c.new_submap_iters is not None:
             iters = c.new_submap_iters
         self.configure(
@@ -69,6 +70,6 @@ class MappingLoop(JointOptimisationLoop):
             lr_factor=c.first_lr_factor if first else 1.0,
             last_share=c.current_frame_share,
             n_stratified=c.n_stratified,
-            color_everywhere_iters=(iters if c.first_color_iters is None else c.first_color_iters) if first else 0,
+            color_everywhere_iters=color_everywhere_iters,
             optimise_last=c.optimise_current,
         )
