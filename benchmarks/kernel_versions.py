@@ -76,10 +76,15 @@ def main() -> None:
         before = time_ms(lambda: step(old, need, points), args.reps)
         after = time_ms(lambda: step(new, need, points), args.reps)
         print(f"{label:<44} {before:>12.1f} {after:>12.1f} {before / after:>8.2f}x")
-    (o_out, o_tab, o_pts), (n_out, n_tab, n_pts) = step(old, True), step(new, True)
-    same = all(torch.equal(a, b) for a, b in zip(o_out, n_out)) and all(torch.equal(a, b) for a, b in zip(o_tab, n_tab))
-    print(f"features and table gradients identical: {same}; point gradient max relative difference "
-          f"{float((o_pts - n_pts).abs().max() / o_pts.abs().max()):.1e}")
+    for label, need, points in cases:
+        (o_out, o_tab, o_pts), (n_out, n_tab, n_pts) = step(old, need, points), step(new, need, points)
+        same = all(torch.equal(a, b) for a, b in zip(o_out, n_out))
+        if need:
+            same = same and all(torch.equal(a, b) for a, b in zip(o_tab, n_tab))
+        line = f"{label}: features{' and table gradients' if need else ''} identical: {same}"
+        if points:
+            line += f"; point gradient max relative difference {float((o_pts - n_pts).abs().max() / o_pts.abs().max()):.1e}"
+        print(line)
 
 
 if __name__ == "__main__":

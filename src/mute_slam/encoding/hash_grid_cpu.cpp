@@ -80,6 +80,15 @@ inline void corners(const float* u, const Level& lv, int64_t* index, float* weig
   }
 }
 
+// Written as the fused multiply-add that the per-corner `+=` contracts to where the CPU has one.
+inline float multiply_add(float a, float b, float c) {
+#ifdef __FMA__
+  return std::fma(a, b, c);
+#else
+  return c + a * b;
+#endif
+}
+
 // grad += dot * d weight_k / d frac: on axis d, the other axes' factors, signed by corner k's bit on axis d.
 template <int D>
 inline void add_weight_grad(int k, float dot, const float* frac, float* grad) {
@@ -402,6 +411,26 @@ struct RowSparse {
   }
 };
 
+// A dense plane's four corners are two pairs of adjacent rows, index and index + 1, then the same R rows on
+// (corners 00 and 10, then 01 and 11, as corners() orders them). Adding the weighted output gradient a pair at a
+// time, through pointers that cannot alias, lets the compiler move each pair's 2F floats in one vector load and
+// store; every row gets the same sums in the same order as corner by corner (the four rows are distinct), to
+// the bit.
+template <int F>
+inline void add_pair(float* __restrict rows, float w0, float w1, const float* __restrict go) {
+  for (int f = 0; f < F; ++f) rows[f] = multiply_add(w0, go[f], rows[f]);
+  for (int f = 0; f < F; ++f) rows[F + f] = multiply_add(w1, go[f], rows[F + f]);
+}
+
+template <int F, typename Sink>
+inline void add_dense_plane(float* grad, int64_t first, int64_t index, int64_t resolution, const float* weight,
+                            const float* go, Sink& sink) {
+  const int64_t low = first + index, high = low + resolution;
+  sink.mark(low), sink.mark(low + 1), sink.mark(high), sink.mark(high + 1);
+  add_pair<F>(grad + low * F, weight[0], weight[1], go);
+  add_pair<F>(grad + high * F, weight[2], weight[3], go);
+}
+
 // Where a (level, sub-grid p) job adds sub-map k's table gradients: each table's gradient in grad (null where that
 // table needs none), and the returned first row of the level in sub-grid p (rows counted over (P, E)).
 template <typename Sink>
@@ -440,6 +469,10 @@ void table_backward_impl(const Grids& grids, const std::vector<const float*>& gr
           for (int64_t g = 0; g < G; ++g) {
             if (!grad[g]) continue;
             const float* go = grad_levels[g] + (l * M + i) * F;
+            if (D == 2 && !view.lv.hashed) {
+              add_dense_plane<F>(grad[g], first, index[0], view.lv.resolution, weight, go, sink);
+              continue;
+            }
             for (int j = 0; j < (1 << D); ++j) {
               sink.mark(first + index[j]);
               float* row = grad[g] + (first + index[j]) * F;
@@ -489,17 +522,20 @@ void fused_backward_impl(const Grids& grids, const std::vector<const float*>& gr
             for (int64_t g = 0; g < G; ++g) {
               const float* go = grad_levels[g] + (l * M + i) * F;
               const float* rows = view.table[g] + p * view.grid_rows * F;
+              const bool dense_plane = D == 2 && !view.lv.hashed;
               for (int j = 0; j < (1 << D); ++j) {
                 const float* row = rows + index[j] * F;
                 float dot = 0.f;
                 for (int f = 0; f < F; ++f) dot += go[f] * row[f];
-                if (grad[g]) {
+                if (grad[g] && !dense_plane) {
                   sink.mark(first + index[j]);
                   float* grad_row = grad[g] + (first + index[j]) * F;
                   for (int f = 0; f < F; ++f) grad_row[f] += weight[j] * go[f];
                 }
                 add_weight_grad<D>(j, dot, frac, level_grad);
               }
+              if (grad[g] && dense_plane)
+                add_dense_plane<F>(grad[g], first, index[0], view.lv.resolution, weight, go, sink);
             }
             float* sum = sums + i * D;
             for (int d = 0; d < D; ++d) sum[d] += scale * level_grad[d];
