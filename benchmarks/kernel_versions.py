@@ -3,15 +3,18 @@
 One sub-map's TSDF and colour tri-plane tables (paper sizing, 8 x 6 x 4 m box) at ray-like points, forward
 and backward as tracking needs it (point gradient only) and as mapping does (table and point gradients; table
 gradients only where poses are fixed).
-Kernels before the one-pass change (06cb448 and older) encode the two tables in two calls. Values are compared too.
+Kernels before the one-pass change (06cb448 and older) encode the two tables in two calls. The two kernels are
+timed in turn, call by call; every case's features and gradients are compared.
 Run: ``python benchmarks/kernel_versions.py [--rev 06cb448] [--rays 1000]``.
 """
 
 from __future__ import annotations
 
 import argparse
+import statistics
 import subprocess
 import tempfile
+import time
 from pathlib import Path
 
 import torch
@@ -21,7 +24,7 @@ from mute_slam import native
 from mute_slam.components import TriPlaneHashEncoder
 from mute_slam.encoding import cpp_kernel
 
-from encoder import BOX, ray_points, time_ms
+from encoder import BOX, ray_points
 
 REPO = Path(__file__).resolve().parents[1]
 NO_OWNER = torch.empty(0, dtype=torch.int64)
@@ -36,6 +39,19 @@ def old_kernel(rev: str):
     if module is None:
         raise SystemExit(f"cannot build the kernel of {rev}: {native.failure(path)}")
     return module
+
+
+def alternating(functions, reps: int, warmup: int = 2) -> list[float]:
+    """Median milliseconds of each function, timed in turn (A B A B ...), so that the VM's drift falls on all."""
+    for function in functions * warmup:
+        function()
+    samples = [[] for _ in functions]
+    for _ in range(reps):
+        for function, times in zip(functions, samples):
+            start = time.perf_counter()
+            function()
+            times.append((time.perf_counter() - start) * 1e3)
+    return [statistics.median(times) for times in samples]
 
 
 def main() -> None:
@@ -73,8 +89,7 @@ def main() -> None:
     cases = (("tracking (point gradient)", False, True), ("mapping (table + point gradients)", True, True),
              ("mapping, fixed poses (table gradient)", True, False))
     for label, need, points in cases:
-        before = time_ms(lambda: step(old, need, points), args.reps)
-        after = time_ms(lambda: step(new, need, points), args.reps)
+        before, after = alternating([lambda: step(old, need, points), lambda: step(new, need, points)], args.reps)
         print(f"{label:<44} {before:>12.1f} {after:>12.1f} {before / after:>8.2f}x")
     for label, need, points in cases:
         (o_out, o_tab, o_pts), (n_out, n_tab, n_pts) = step(old, need, points), step(new, need, points)
