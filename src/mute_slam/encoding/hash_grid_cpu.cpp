@@ -102,6 +102,30 @@ inline void add_weight_grad(int k, float dot, const float* frac, float* grad) {
   }
 }
 
+// A dense plane's corners 00, 10, 01, 11 (corners() order) are the rows at `low` and after it, and the same two
+// R rows on. dots[j] += the output gradient's dot product with corner j's row (summed over the tables by repeated
+// calls).
+template <int F>
+inline void add_corner_dots(const float* low, int64_t resolution, const float* go, float* dots) {
+  const float* high = low + resolution * F;
+  for (int f = 0; f < F; ++f) {
+    dots[0] += go[f] * low[f];
+    dots[1] += go[f] * low[F + f];
+    dots[2] += go[f] * high[f];
+    dots[3] += go[f] * high[F + f];
+  }
+}
+
+// The derivative of a bilinear interpolation by its fractions, from the corner dots: with weights (1 - x)(1 - y),
+// x (1 - y), (1 - x) y, x y, d/dx = (1 - y)(c10 - c00) + y (c11 - c01) and d/dy = (1 - x)(c01 - c00) + x (c11 - c10).
+// It is add_weight_grad's sum over the corners and tables in a third of the operations, rounded differently (about
+// 1e-7 relative).
+inline void bilinear_grad(const float* dots, const float* frac, float* grad) {
+  const float x = frac[0], y = frac[1];
+  grad[0] = (1.f - y) * (dots[1] - dots[0]) + y * (dots[3] - dots[2]);
+  grad[1] = (1.f - x) * (dots[2] - dots[0]) + x * (dots[3] - dots[1]);
+}
+
 // Whether all P * D coordinates of a point are in [0, 1] (NaN is outside).
 inline bool inside(const float* u, int64_t PD) {
   for (int64_t i = 0; i < PD; ++i)
@@ -336,14 +360,22 @@ void coords_backward_impl(const Grids& grids, const std::vector<const float*>& g
             for (int64_t p = 0; in[i - start] && p < P; ++p) {
               corners<D>(coords + (i * P + p) * D, view.lv, index, weight, frac);
               float level_grad[D] = {0.f};
-              for (int64_t g = 0; g < G; ++g) {
-                const float* go = grad_outs[g] + i * L * F + l * F;
-                const float* rows = view.table[g] + p * view.grid_rows * F;
-                for (int j = 0; j < (1 << D); ++j) {
-                  const float* row = rows + index[j] * F;
-                  float dot = 0.f;
-                  for (int f = 0; f < F; ++f) dot += go[f] * row[f];
-                  add_weight_grad<D>(j, dot, frac, level_grad);
+              if (D == 2 && !view.lv.hashed) {
+                float dots[4] = {0.f, 0.f, 0.f, 0.f};
+                for (int64_t g = 0; g < G; ++g)
+                  add_corner_dots<F>(view.table[g] + (p * view.grid_rows + index[0]) * F, view.lv.resolution,
+                                     grad_outs[g] + i * L * F + l * F, dots);
+                bilinear_grad(dots, frac, level_grad);
+              } else {
+                for (int64_t g = 0; g < G; ++g) {
+                  const float* go = grad_outs[g] + i * L * F + l * F;
+                  const float* rows = view.table[g] + p * view.grid_rows * F;
+                  for (int j = 0; j < (1 << D); ++j) {
+                    const float* row = rows + index[j] * F;
+                    float dot = 0.f;
+                    for (int f = 0; f < F; ++f) dot += go[f] * row[f];
+                    add_weight_grad<D>(j, dot, frac, level_grad);
+                  }
                 }
               }
               float* sum = sums.data() + ((i - start) * P + p) * D;
@@ -521,23 +553,31 @@ void fused_backward_impl(const Grids& grids, const std::vector<const float*>& gr
             if (!in[i]) continue;
             corners<D>(coords + (i * P + p) * D, view.lv, index, weight, frac);
             float level_grad[D] = {0.f};
-            for (int64_t g = 0; g < G; ++g) {
-              const float* go = grad_levels[g] + (l * M + i) * F;
-              const float* rows = view.table[g] + p * view.grid_rows * F;
-              const bool dense_plane = D == 2 && !view.lv.hashed;
-              for (int j = 0; j < (1 << D); ++j) {
-                const float* row = rows + index[j] * F;
-                float dot = 0.f;
-                for (int f = 0; f < F; ++f) dot += go[f] * row[f];
-                if (grad[g] && !dense_plane) {
-                  sink.mark(first + index[j]);
-                  float* grad_row = grad[g] + (first + index[j]) * F;
-                  for (int f = 0; f < F; ++f) grad_row[f] += weight[j] * go[f];
-                }
-                add_weight_grad<D>(j, dot, frac, level_grad);
+            if (D == 2 && !view.lv.hashed) {
+              float dots[4] = {0.f, 0.f, 0.f, 0.f};
+              for (int64_t g = 0; g < G; ++g) {
+                const float* go = grad_levels[g] + (l * M + i) * F;
+                add_corner_dots<F>(view.table[g] + (p * view.grid_rows + index[0]) * F, view.lv.resolution, go,
+                                   dots);
+                if (grad[g]) add_dense_plane<F>(grad[g], first, index[0], view.lv.resolution, weight, go, sink);
               }
-              if (grad[g] && dense_plane)
-                add_dense_plane<F>(grad[g], first, index[0], view.lv.resolution, weight, go, sink);
+              bilinear_grad(dots, frac, level_grad);
+            } else {
+              for (int64_t g = 0; g < G; ++g) {
+                const float* go = grad_levels[g] + (l * M + i) * F;
+                const float* rows = view.table[g] + p * view.grid_rows * F;
+                for (int j = 0; j < (1 << D); ++j) {
+                  const float* row = rows + index[j] * F;
+                  float dot = 0.f;
+                  for (int f = 0; f < F; ++f) dot += go[f] * row[f];
+                  if (grad[g]) {
+                    sink.mark(first + index[j]);
+                    float* grad_row = grad[g] + (first + index[j]) * F;
+                    for (int f = 0; f < F; ++f) grad_row[f] += weight[j] * go[f];
+                  }
+                  add_weight_grad<D>(j, dot, frac, level_grad);
+                }
+              }
             }
             float* sum = sums + i * D;
             for (int d = 0; d < D; ++d) sum[d] += scale * level_grad[d];
