@@ -22,7 +22,7 @@
 // thread count. Where both gradients are needed (mapping with poses) one pass serves both (fused_backward_impl).
 // Every pass tests each point's coordinates once (inside_mask), not once per level. On a dense plane (every level
 // at the paper's sizing) a point's corners are two pairs of adjacent rows, which the table gradient updates a pair
-// at a time (add_dense_plane).
+// at a time (add_dense_plane), and the point gradient comes from the four corners' dot products (bilinear_grad).
 // The table gradient can also come back row-sparse (RowSparse): only the rows the points touched, in row order,
 // with the same sums as the dense gradient; mapping's lazy Adam then updates those rows alone, so no float pass
 // goes over a whole table (no zero fill, no full-table optimiser step; one byte per row marks the touched ones).
