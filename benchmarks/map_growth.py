@@ -5,7 +5,10 @@ from growth.
 
 A first pass runs the config up to the last of ``--at`` and keeps the system's state (as a checkpoint would
 hold it) at each; every round then restores each state in turn, runs the ``--frames`` frames that follow it and
-records each phase's seconds and iterations. With ``--variants`` (frame_time.py's) every state is timed under
+records each phase's seconds and iterations. With ``--chunk N`` every round restores all states at once and runs
+them side by side, N frames of one then N of the next (the order reversed every chunk: A B B A A B ...), so that
+drift within a window (a 100-frame window takes one to two minutes, and the VM's speed moves by up to 40 % between
+such minutes) falls on both states alike too. With ``--variants`` (frame_time.py's) every state is timed under
 each variant in turn (the states themselves come from one pass of the config as it is). Reported: medians over
 rounds, per variant and state; with ``--profile`` one profiled pass per state of the first variant (PyTorch's
 profiler, the ops that grew most), with ``--inside`` one untimed pass per state counting the encoded points that
@@ -16,6 +19,7 @@ Run, e.g.::
     python benchmarks/map_growth.py --config configs/synthetic_apartment.yaml --at 100 600 --frames 10 --rounds 3
     python benchmarks/map_growth.py --at 1 550 --frames 50 --rounds 2 --variants dense_tables sparse_tables
     python benchmarks/map_growth.py --at 1 550 --frames 30 --rounds 1 --profile --keep /tmp/apartment_states.pt
+    python benchmarks/map_growth.py --at 1 550 --frames 100 --chunk 10 --keep /tmp/apartment_states.pt
 
 The last line is ``growth: <last state's s/frame / first state's>`` of the first variant.
 """
@@ -76,25 +80,50 @@ def counting_routes():
         MultiMap.route = route
 
 
+def run_frames(system, dataset, frames: range, timer: PhaseTimer) -> float:
+    """Seconds that ``system`` takes for ``frames`` (its mapping worker's queue included)."""
+    begin = time.perf_counter()
+    for index in frames:
+        system.step(dataset[index], timer)
+    system.slam_loop.close()
+    return time.perf_counter() - begin
+
+
+def result_of(system, timer: PhaseTimer, frames: range, seconds: float) -> dict:
+    """Seconds per frame, per phase (seconds per frame, milliseconds per iteration) and the map's size."""
+    return {"s_per_frame": seconds / len(frames), "phases": timer.window(frames),
+            "submaps": len(system.state.scene.multimap), "keyframes": len(system.state.keyframes)}
+
+
 def timed_frames(system, dataset, start: int, count: int, profile: bool = False) -> dict:
-    """Seconds per frame, and per phase seconds per frame and milliseconds per iteration, of frames
-    ``start .. start + count - 1``; with ``profile``, self CPU seconds per frame by op name."""
-    timer = PhaseTimer()
+    """:func:`result_of` frames ``start .. start + count - 1``; with ``profile``, self CPU seconds per frame by
+    op name."""
+    timer, frames = PhaseTimer(), range(start, start + count)
     profiler = torch.profiler.profile(activities=[torch.profiler.ProfilerActivity.CPU]) if profile else None
     if profiler:
         profiler.__enter__()
-    begin = time.perf_counter()
-    for index in range(start, start + count):
-        system.step(dataset[index], timer)
-    system.slam_loop.close()
-    seconds = time.perf_counter() - begin
+    seconds = run_frames(system, dataset, frames, timer)
     if profiler:
         profiler.__exit__(None, None, None)
-    result = {"s_per_frame": seconds / count, "phases": timer.window(range(start, start + count)),
-              "submaps": len(system.state.scene.multimap), "keyframes": len(system.state.keyframes)}
+    result = result_of(system, timer, frames, seconds)
     if profiler:
         result["ops"] = {e.key: e.self_cpu_time_total / 1e6 / count for e in profiler.key_averages()}
     return result
+
+
+def interleaved_frames(systems: dict, dataset, count: int, chunk: int) -> dict[int, dict]:
+    """:func:`result_of` the ``count`` frames after each state (``systems``: state's frame -> system), run
+    ``chunk`` frames at a time, state after state, the order reversed every chunk."""
+    timers = {start: PhaseTimer() for start in systems}
+    seconds = dict.fromkeys(systems, 0.0)
+    order = list(systems)
+    for offset in range(0, count, chunk):
+        for start in order:
+            frames = range(start + offset, start + min(offset + chunk, count))
+            seconds[start] += run_frames(systems[start], dataset, frames, timers[start])
+        order.reverse()
+    return {start: result_of(system, timers[start], range(start, start + count), seconds[start])
+            for start, system in systems.items()}
 
 
 def report(name: str, at: list[int], runs: dict[int, list[dict]]) -> None:
@@ -126,6 +155,9 @@ def main() -> None:
                         help="frames after which the map's state is kept and timed (default 100 600)")
     parser.add_argument("--frames", type=int, default=10, help="frames timed after each state (default 10)")
     parser.add_argument("--rounds", type=int, default=3)
+    parser.add_argument("--chunk", type=int, default=0, metavar="N",
+                        help="run the states side by side, N frames of each in turn (default 0: each state's "
+                             "frames in one go)")
     parser.add_argument("--threads", type=int, default=torch.get_num_threads())
     parser.add_argument("--variants", nargs="+", default=["default"], choices=list(VARIANTS))
     parser.add_argument("--profile", action="store_true", help="one profiled pass per state: the ops that grew")
@@ -138,8 +170,9 @@ def main() -> None:
     torch.set_num_threads(args.threads)
     at = sorted(args.at)
     config = read_config(args.config, args.root, at[-1] + args.frames)
-    print(f"{args.config.name}, states after frames {at}, {args.frames} frames each, {args.rounds} rounds, "
-          f"{torch.get_num_threads()} threads")
+    side_by_side = f", side by side in chunks of {args.chunk}" if args.chunk else ""
+    print(f"{args.config.name}, states after frames {at}, {args.frames} frames each{side_by_side}, {args.rounds} "
+          f"rounds, {torch.get_num_threads()} threads")
     cpp_kernel.load()
 
     torch.manual_seed(0)
@@ -165,10 +198,18 @@ def main() -> None:
 
     configs = {name: variant_config(config, VARIANTS[name]) for name in args.variants}
     runs: dict[tuple[str, int], list[dict]] = {(name, start): [] for name in args.variants for start in at}
-    for _ in range(args.rounds):
+    for round_ in range(args.rounds):
         for name in args.variants:
+            apply_switches(VARIANTS[name])
+            if args.chunk:
+                torch.manual_seed(round_)  # the renderer's jitter: every variant of a round draws the same
+                systems = {start: restore(configs[name], states[start]) for start in at}
+                for start, result in interleaved_frames(systems, dataset, args.frames, args.chunk).items():
+                    runs[name, start].append(result)
+                del systems
+                continue
             for start in at:
-                apply_switches(VARIANTS[name])
+                torch.manual_seed(round_)
                 runs[name, start].append(timed_frames(restore(configs[name], states[start]), dataset, start,
                                                       args.frames))
     for name in args.variants:
