@@ -36,6 +36,34 @@ def test_oldest_containing_submap_wins():
     assert multi.observed(x) == [0, 1, 2]
 
 
+def test_compiled_route_gives_the_owners_of_the_comparisons(monkeypatch):
+    """The kernel's one pass over all boxes against PyTorch's comparisons box by box: overlapping boxes, a moved
+    sub-map, points exactly on faces and corners (closed boxes), NaN and infinite coordinates (outside)."""
+    from mute_slam.encoding import cpp_kernel
+    from mute_slam.map import multi_map
+
+    if not cpp_kernel.available():
+        pytest.skip(f"compiled kernel unavailable: {cpp_kernel.failure()}")
+    multi = _three_maps()
+    multi.add_submap(torch.tensor([[3.5, 0.5, 0.5], [5.0, 1.5, 1.5]]))
+    turn = torch.eye(4)
+    turn[:3, :3] = torch.linalg.matrix_exp(torch.tensor([[0.0, -0.3, 0.0], [0.3, 0.0, 0.0], [0.0, 0.0, 0.0]]))
+    turn[:3, 3] = torch.tensor([0.2, -0.1, 0.05])
+    multi.submaps[1].move(turn)
+    generator = torch.Generator().manual_seed(0)
+    corners = torch.cat([s.bound for s in multi.submaps])  # on faces of the unmoved boxes (and near the moved one's)
+    x = torch.cat([torch.rand(5000, 3, generator=generator) * torch.tensor([6.0, 2.4, 2.4]) - 0.2, corners,
+                   multi.submaps[1].corners(), torch.tensor([[float("nan"), 1.0, 1.0], [1.0, float("inf"), 1.0]])])
+    x[:200, 0], x[:200, 1:] = 2.0, x[:200, 1:].clamp(0.0, 2.0)  # on box 0's face x = 2
+    compiled = multi.route(x)
+    monkeypatch.setattr(multi_map.cpp_kernel, "available", lambda: False)
+    compared = multi.route(x)
+    assert torch.equal(compiled, compared)
+    assert set(compared.tolist()) == {-1, 0, 1, 2, 3}
+    assert (compared[:200] >= 0).all()  # a face belongs to the box
+    assert compared[-2:].tolist() == [-1, -1]
+
+
 def test_points_use_only_their_owner_encoders():
     multi = _three_maps()
     x = torch.tensor([[1.7, 1.0, 1.0], [2.5, 1.2, 0.3], [9.0, 1.0, 1.0]])

@@ -104,3 +104,11 @@ def encode_cpp_owned(tables: list[list[torch.Tensor]], layouts: list[HashGridLay
     _check_loaded()
     levels = [torch.stack(parts) for parts in zip(*(layout.level_tensors() for layout in layouts))]
     return list(_HashGridFunction.apply(coords, owner, False, *levels, *(t for group in tables for t in group)))
+
+
+def route(points: list[torch.Tensor], bounds: torch.Tensor) -> torch.Tensor:
+    """(N,) int64 index of the first box in ``bounds`` (K, 2, 3) that contains each point, -1 for none; box k
+    tests ``points[k]`` (N, 3), the points in its own frame. Closed boxes, NaN outside, as
+    :meth:`mute_slam.map.MultiMap.route`'s comparisons in PyTorch; CPU float32 only."""
+    _check_loaded()
+    return load().route([p.detach().contiguous() for p in points], bounds.contiguous())

@@ -729,9 +729,44 @@ std::vector<torch::Tensor> backward(std::vector<torch::Tensor> grad_outs, std::v
   return results;
 }
 
+// The owner of each point: the first of K boxes (bounds (K, 2, 3): min, max) that contains it, -1 for none; box k
+// tests points[k] (N, 3), the points in its sub-map's frame (the same tensor for every sub-map that never moved).
+// The boxes are closed and a NaN coordinate is outside, as MultiMap's comparisons in PyTorch, which take a few
+// passes over the points per sub-map where this takes one over all of them.
+torch::Tensor route(const std::vector<torch::Tensor>& points, const torch::Tensor& bounds) {
+  const int64_t K = static_cast<int64_t>(points.size());
+  TORCH_CHECK(K >= 1 && bounds.dim() == 3 && bounds.size(0) == K && bounds.size(1) == 2 && bounds.size(2) == 3 &&
+              bounds.scalar_type() == torch::kFloat32 && bounds.is_contiguous() && bounds.device().is_cpu(),
+              "hash_grid_cpu.route: bounds (K, 2, 3) float32 on CPU, one box per point tensor");
+  const int64_t N = points[0].size(0);
+  std::vector<const float*> p(K);
+  for (int64_t k = 0; k < K; ++k) {
+    const auto& x = points[k];
+    TORCH_CHECK(x.dim() == 2 && x.size(0) == N && x.size(1) == 3 && x.scalar_type() == torch::kFloat32 &&
+                x.is_contiguous() && x.device().is_cpu(), "hash_grid_cpu.route: points (N, 3) float32 on CPU");
+    p[k] = x.data_ptr<float>();
+  }
+  const float* b = bounds.data_ptr<float>();
+  torch::Tensor owner = torch::empty({N}, torch::kInt64);
+  int64_t* out = owner.data_ptr<int64_t>();
+#pragma omp parallel for schedule(static) if (N > kChunk)
+  for (int64_t n = 0; n < N; ++n) {
+    int64_t found = -1;
+    for (int64_t k = 0; k < K && found < 0; ++k) {
+      const float* x = p[k] + 3 * n;
+      const float* lo = b + 6 * k;
+      if (x[0] >= lo[0] && x[0] <= lo[3] && x[1] >= lo[1] && x[1] <= lo[4] && x[2] >= lo[2] && x[2] <= lo[5])
+        found = k;
+    }
+    out[n] = found;
+  }
+  return owner;
+}
+
 }  // namespace
 
 PYBIND11_MODULE(TORCH_EXTENSION_NAME, m) {
+  m.def("route", &route, "the first of K boxes containing each point, -1 for none (CPU)");
   m.def("forward", &forward, "hash grid forward of one or two tables per sub-map, one or more sub-maps (CPU)");
   m.def("backward", &backward, "hash grid backward of one or two tables per sub-map, one or more sub-maps (CPU)");
 }

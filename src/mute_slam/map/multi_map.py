@@ -6,6 +6,7 @@ import torch
 from torch import nn
 
 from mute_slam.components.hash_encoder import HashGridEncoder
+from mute_slam.encoding import cpp_kernel
 from mute_slam.map.submap import EncoderFactory, SubMap
 
 
@@ -55,6 +56,11 @@ class MultiMap(nn.Module):
 
     def route(self, x: torch.Tensor) -> torch.Tensor:
         """(N,) int64 index of the oldest sub-map containing each point of ``x`` (N, 3); -1 outside all."""
+        if len(self.submaps) and x.device.type == "cpu" and x.dtype == torch.float32 and cpp_kernel.available():
+            # One pass over the points for all boxes (the comparisons below take five per sub-map: 5 ms at 80,000
+            # points in five sub-maps); the same owners, moved sub-maps' points transformed as below.
+            bounds = torch.stack([submap.bound for submap in self.submaps])
+            return cpp_kernel.route([submap.to_local(x) for submap in self.submaps], bounds)
         owner = torch.full(x.shape[:1], -1, dtype=torch.long, device=x.device)
         for k in range(len(self.submaps) - 1, -1, -1):
             owner = torch.where(self.submaps[k].contains(x), k, owner)
