@@ -59,7 +59,8 @@ class MultiMap(nn.Module):
         if len(self.submaps) and x.device.type == "cpu" and x.dtype == torch.float32 and cpp_kernel.available():
             # One pass over the points for all boxes (the comparisons below take five per sub-map: 5 ms at 80,000
             # points in five sub-maps); the same owners, moved sub-maps' points transformed as below.
-            bounds = torch.stack([submap.bound for submap in self.submaps])
+            x = x.detach().contiguous()
+            bounds = torch.stack([submap.bound for submap in self.submaps]).float()
             return cpp_kernel.route([submap.to_local(x) for submap in self.submaps], bounds)
         owner = torch.full(x.shape[:1], -1, dtype=torch.long, device=x.device)
         for k in range(len(self.submaps) - 1, -1, -1):
