@@ -28,6 +28,7 @@ import torch
 import yaml
 
 import mute_slam  # noqa: F401 - CPU set-up
+from mute_slam.components import MLPDecoder
 from mute_slam.encoding import cpp_kernel
 from mute_slam.hooks import PhaseResult, SLAMHooks, TrackingResult
 from mute_slam.map import MultiMap
@@ -39,7 +40,7 @@ from mute_slam.run_config import instantiate
 REPO = Path(__file__).resolve().parents[1]
 
 # name: overrides merged into the config's ``model`` section; ``_shared_lookup`` is SubMap.shared_lookup,
-# ``_one_pass`` MultiMap.one_pass.
+# ``_one_pass`` MultiMap.one_pass, ``_onednn`` MLPDecoder.onednn.
 VARIANTS: dict[str, dict] = {
     "default": {},  # the config as it is (tracking stops early at 3e-4, one lookup pass, sequential)
     "no_early_stop": {"tracking": {"stop_below": 0.0}},
@@ -49,6 +50,7 @@ VARIANTS: dict[str, dict] = {
     "separate_lookups": {"_shared_lookup": False},
     "one_pass": {"_one_pass": True},  # a batch over several sub-maps in one kernel call (not one call per sub-map)
     "concurrent": {"concurrency": {"enabled": True}},
+    "decoders_mkl": {"_onednn": False},  # the decoders' layers as PyTorch's modules (MKL), not through oneDNN
     "sparse_tables": {"mapping": {"sparse_tables": True}},  # row-sparse table gradients, lazy Adam
     "dense_tables": {"mapping": {"sparse_tables": False}},  # dense table gradients, Adam over whole tables
     "no_relocalisation": {"relocalisation": {"enabled": False}},  # no relocalisation (loop closure keeps features)
@@ -153,9 +155,10 @@ def variant_config(config: dict, variant: dict) -> dict:
 
 def apply_switches(variant: dict) -> None:
     """The process-wide switches a variant sets outside the config (``_shared_lookup``: SubMap.shared_lookup,
-    ``_one_pass``: MultiMap.one_pass)."""
+    ``_one_pass``: MultiMap.one_pass, ``_onednn``: MLPDecoder.onednn)."""
     SubMap.shared_lookup = variant.get("_shared_lookup", True)
     MultiMap.one_pass = variant.get("_one_pass", False)
+    MLPDecoder.onednn = variant.get("_onednn", True)
 
 
 def build(config: dict, variant: dict):

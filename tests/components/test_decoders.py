@@ -5,7 +5,7 @@ from __future__ import annotations
 import pytest
 import torch
 
-from mute_slam.components import ColorDecoder, MLPDecoder, TSDFDecoder
+from mute_slam.components import ColorDecoder, MLPDecoder, TSDFDecoder, onednn_mlp
 
 
 def test_paper_shapes_and_ranges():
@@ -23,3 +23,39 @@ def test_invalid_options_are_rejected():
         MLPDecoder(32, activation="softplus")
     with pytest.raises(ValueError, match="in_dim"):
         TSDFDecoder(0)
+
+
+@pytest.mark.parametrize("decoder_class, hidden_layers, weight_grads, n",
+                         [(TSDFDecoder, 2, True, 3000), (ColorDecoder, 2, False, 3000), (TSDFDecoder, 0, True, 17),
+                          (ColorDecoder, 1, True, 1)])
+def test_onednn_layers_give_the_modules_values_and_gradients(decoder_class, hidden_layers, weight_grads, n):
+    """The oneDNN path (the default on CPU float32) against the nn.Sequential it replaces: outputs, feature
+    gradients and weight gradients, with and without weight gradients (tracking freezes the decoders)."""
+    if not onednn_mlp.available():
+        pytest.skip("this PyTorch build has no oneDNN linear")
+    torch.manual_seed(0)
+    decoder = decoder_class(32, n_hidden_layers=hidden_layers)
+    for p in decoder.parameters():
+        p.requires_grad_(weight_grads)
+    x = torch.randn(n, 32) * 3
+    grad = torch.randn(n, decoder.out_dim)
+    results = []
+    for onednn in (True, False):
+        decoder.onednn = onednn
+        features = x.clone().requires_grad_()
+        out = decoder(features)
+        out.backward(grad)
+        results.append([out, features.grad, *(p.grad for p in decoder.parameters() if weight_grads)])
+        decoder.zero_grad(set_to_none=True)
+    for fast, modules in zip(*results):
+        assert fast is not None and modules is not None
+        torch.testing.assert_close(fast, modules, rtol=1e-5, atol=1e-6)
+    assert float(results[0][1].abs().max()) > 0  # a gradient that reached the features
+
+
+def test_onednn_path_only_where_it_applies():
+    """Float64 (as any other device) runs the modules: the output keeps its dtype."""
+    decoder = TSDFDecoder(32).double()
+    x = torch.randn(5, 32, dtype=torch.float64)
+    assert decoder(x).dtype == torch.float64
+    assert not onednn_mlp.usable(x) and onednn_mlp.usable(x.float()) == onednn_mlp.available()

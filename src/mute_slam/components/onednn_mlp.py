@@ -1,0 +1,78 @@
+"""A ReLU MLP's forward and backward pass through oneDNN's linear on CPU.
+
+PyTorch's CPU ``addmm``/``mm`` go to MKL, which on this project's AMD CPUs runs the decoders' tall, narrow
+products ((N, 32) x (32, 32)) at about a third of the speed of oneDNN's linear (``benchmarks/decoders.py``).
+The decoders are a fifth to a third of a frame's time, so their layers call oneDNN directly: the forward
+product with the ReLU fused, and the backward pass's input gradient; the weight gradient (a reduction over
+the N points) stays with MKL, where oneDNN is slower.
+"""
+
+from __future__ import annotations
+
+import functools
+
+import torch
+
+
+@functools.cache
+def available() -> bool:
+    """Whether this PyTorch build has oneDNN's fused linear (an internal op of the CPU build; absent elsewhere)."""
+    try:
+        op = torch.ops.mkldnn._linear_pointwise
+        out = op(torch.ones(2, 3), torch.ones(4, 3), torch.zeros(4), "relu", [], "")
+    except (AttributeError, RuntimeError):
+        return False
+    return torch.backends.mkldnn.is_available() and bool(torch.equal(out, torch.full((2, 4), 3.0)))
+
+
+def usable(x: torch.Tensor) -> bool:
+    """Whether :func:`mlp` can take ``x``: float32 on the CPU, oneDNN present."""
+    return x.device.type == "cpu" and x.dtype == torch.float32 and available()
+
+
+def mlp(x: torch.Tensor, weights: list[torch.Tensor], biases: list[torch.Tensor]) -> torch.Tensor:
+    """``Linear, ReLU, ..., Linear`` (no activation after the last) of ``x`` (N, in), differentiable in ``x``
+    and in every weight and bias, as ``nn.Sequential`` of the same layers gives to rounding."""
+    return _MLPFunction.apply(x.contiguous(), len(weights), *weights, *biases)
+
+
+def _linear(x: torch.Tensor, weight: torch.Tensor, bias: torch.Tensor | None, relu: bool) -> torch.Tensor:
+    return torch.ops.mkldnn._linear_pointwise(x, weight, bias, "relu" if relu else "none", [], "")
+
+
+class _MLPFunction(torch.autograd.Function):
+    """Saves each layer's input (the ReLU outputs: ReLU's backward needs only where they are positive)."""
+
+    @staticmethod
+    def forward(ctx, x, n_layers, *params):  # noqa: D102
+        weights, biases = params[:n_layers], params[n_layers:]
+        inputs = [x]
+        for k, (weight, bias) in enumerate(zip(weights, biases)):
+            last = k == n_layers - 1
+            out = _linear(inputs[-1], weight.contiguous(), bias, relu=not last)
+            if not last:
+                inputs.append(out)
+        ctx.save_for_backward(*inputs, *weights)
+        ctx.n_layers = n_layers
+        return out
+
+    @staticmethod
+    def backward(ctx, grad):  # noqa: D102
+        n = ctx.n_layers
+        saved = ctx.saved_tensors
+        inputs, weights = saved[:n], saved[n:]
+        needs = ctx.needs_input_grad
+        grad_weights, grad_biases = [None] * n, [None] * n
+        grad = grad.contiguous()
+        for k in range(n - 1, -1, -1):
+            if needs[2 + k]:
+                grad_weights[k] = grad.t().mm(inputs[k])
+            if needs[2 + n + k]:
+                grad_biases[k] = grad.sum(0)
+            if k == 0 and not needs[0]:
+                grad = None
+                break
+            grad = _linear(grad, weights[k].t().contiguous(), None, relu=False)
+            if k > 0:
+                grad = torch.ops.aten.threshold_backward(grad, inputs[k], 0.0)
+        return (grad, None, *grad_weights, *grad_biases)
