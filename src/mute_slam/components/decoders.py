@@ -26,8 +26,8 @@ class MLPDecoder(Decoder):
     """
 
     # True runs the layers through oneDNN on CPU float32 (:mod:`~mute_slam.components.onednn_mlp`: the same
-    # values to rounding, about a third of MKL's time per product here); False, or any other device or dtype,
-    # through the modules as they are.
+    # values to rounding, 1.1-1.2x faster than the modules' MKL products here); False, or any other device or
+    # dtype, through the modules as they are.
     onednn = True
 
     def __init__(

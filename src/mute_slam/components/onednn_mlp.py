@@ -1,10 +1,11 @@
 """A ReLU MLP's forward and backward pass through oneDNN's linear on CPU.
 
 PyTorch's CPU ``addmm``/``mm`` go to MKL, which on this project's AMD CPUs runs the decoders' tall, narrow
-products ((N, 32) x (32, 32)) at about a third of the speed of oneDNN's linear (``benchmarks/decoders.py``).
-The decoders are a fifth to a third of a frame's time, so their layers call oneDNN directly: the forward
-product with the ReLU fused, and the backward pass's input gradient; the weight gradient (a reduction over
-the N points) stays with MKL, where oneDNN is slower.
+products ((N, 32) x (32, 32)) 2.5-3x slower than oneDNN's linear when timed alone (80,000 rows, 2 threads:
+2.35 against 0.73 ms). So the layers call oneDNN directly: the forward product with the ReLU fused (and the
+bias added without addmm's copy), and the backward pass's input gradient; the weight gradient (a reduction over
+the N points) stays with MKL, where oneDNN would need both operands transposed. In a whole forward + backward
+pass the decoders take 1.1-1.2x less time (``benchmarks/decoders.py``).
 """
 
 from __future__ import annotations
