@@ -5,7 +5,7 @@ products ((N, 32) x (32, 32)) 2.5-3x slower than oneDNN's linear when timed alon
 2.35 against 0.73 ms). So the layers call oneDNN directly: the forward product with the ReLU fused (and the
 bias added without addmm's copy), and the backward pass's input gradient; the weight gradient (a reduction over
 the N points) stays with MKL, where oneDNN would need both operands transposed. In a whole forward + backward
-pass the decoders take 1.1-1.2x less time (``benchmarks/decoders.py``).
+pass the decoders run 1.1-1.2x faster (``benchmarks/decoders.py``).
 """
 
 from __future__ import annotations
