@@ -57,7 +57,7 @@ def main() -> None:
                 start = time.perf_counter()
                 values[onednn] = step(decoders, x, grads)
                 times[onednn].append(1000 * (time.perf_counter() - start))
-        MLPDecoder.onednn = True
+        MLPDecoder.onednn = False
         diff = max(float((a - b).detach().abs().max()) for a, b in zip(values[True], values[False]))
         fast, slow = (statistics.median(times[k]) for k in (True, False))
         print(f"{name:40s}{fast:10.2f}{slow:10.2f}{slow / fast:7.2f}x{diff:12.1e}")

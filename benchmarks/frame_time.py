@@ -50,7 +50,7 @@ VARIANTS: dict[str, dict] = {
     "separate_lookups": {"_shared_lookup": False},
     "one_pass": {"_one_pass": True},  # a batch over several sub-maps in one kernel call (not one call per sub-map)
     "concurrent": {"concurrency": {"enabled": True}},
-    "decoders_mkl": {"_onednn": False},  # the decoders' layers as PyTorch's modules (MKL), not through oneDNN
+    "decoders_onednn": {"_onednn": True},  # the decoders' layers through oneDNN, not PyTorch's modules (MKL)
     "sparse_tables": {"mapping": {"sparse_tables": True}},  # row-sparse table gradients, lazy Adam
     "dense_tables": {"mapping": {"sparse_tables": False}},  # dense table gradients, Adam over whole tables
     "no_relocalisation": {"relocalisation": {"enabled": False}},  # no relocalisation (loop closure keeps features)
@@ -158,7 +158,7 @@ def apply_switches(variant: dict) -> None:
     ``_one_pass``: MultiMap.one_pass, ``_onednn``: MLPDecoder.onednn)."""
     SubMap.shared_lookup = variant.get("_shared_lookup", True)
     MultiMap.one_pass = variant.get("_one_pass", False)
-    MLPDecoder.onednn = variant.get("_onednn", True)
+    MLPDecoder.onednn = variant.get("_onednn", False)
 
 
 def build(config: dict, variant: dict):

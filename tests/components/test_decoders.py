@@ -51,6 +51,9 @@ def test_onednn_layers_give_the_modules_values_and_gradients(decoder_class, hidd
         assert fast is not None and modules is not None
         torch.testing.assert_close(fast, modules, rtol=1e-5, atol=1e-6)
     assert float(results[0][1].abs().max()) > 0  # a gradient that reached the features
+    decoder.onednn = True
+    with torch.no_grad():  # the inference path (no saved inputs) gives the same values
+        torch.testing.assert_close(decoder(x), results[1][0].detach(), rtol=1e-5, atol=1e-6)
 
 
 def test_onednn_path_only_where_it_applies():

@@ -26,9 +26,11 @@ class MLPDecoder(Decoder):
     """
 
     # True runs the layers through oneDNN on CPU float32 (:mod:`~mute_slam.components.onednn_mlp`: the same
-    # values to rounding, 1.1-1.2x faster than the modules' MKL products here); False, or any other device or
-    # dtype, through the modules as they are.
-    onednn = True
+    # values to rounding, 1.1-1.2x faster than the modules' MKL products at one batch size). Off by default:
+    # oneDNN builds and caches a primitive per row count, and a run's batches vary in size, so a whole demo run
+    # took 2.9 against 1.7 GB peak and 0.81 against 0.66 s/frame (docs/measurements.md, "The decoders through
+    # oneDNN"); False, or any other device or dtype, runs the modules as they are.
+    onednn = False
 
     def __init__(
         self,

@@ -5,7 +5,9 @@ products ((N, 32) x (32, 32)) 2.5-3x slower than oneDNN's linear when timed alon
 2.35 against 0.73 ms). So the layers call oneDNN directly: the forward product with the ReLU fused (and the
 bias added without addmm's copy), and the backward pass's input gradient; the weight gradient (a reduction over
 the N points) stays with MKL, where oneDNN would need both operands transposed. In a whole forward + backward
-pass the decoders run 1.1-1.2x faster (``benchmarks/decoders.py``).
+pass the decoders run 1.1-1.2x faster (``benchmarks/decoders.py``). But oneDNN builds and caches a primitive
+per row count (300 distinct counts of about 70,000 rows: 5.6 against 2.5 ms a call and 2.4 GB more peak
+memory), and a run's batches vary in size, so ``MLPDecoder.onednn`` is off until the row counts are bucketed.
 """
 
 from __future__ import annotations
@@ -34,11 +36,23 @@ def usable(x: torch.Tensor) -> bool:
 def mlp(x: torch.Tensor, weights: list[torch.Tensor], biases: list[torch.Tensor]) -> torch.Tensor:
     """``Linear, ReLU, ..., Linear`` (no activation after the last) of ``x`` (N, in), differentiable in ``x``
     and in every weight and bias, as ``nn.Sequential`` of the same layers gives to rounding."""
-    return _MLPFunction.apply(x.contiguous(), len(weights), *weights, *biases)
+    x = x.contiguous()
+    if torch.is_grad_enabled() and any(t.requires_grad for t in (x, *weights, *biases)):
+        return _MLPFunction.apply(x, len(weights), *weights, *biases)
+    return _layers(x, weights, biases)  # no backward pass: each layer's input is freed as the next is computed
 
 
 def _linear(x: torch.Tensor, weight: torch.Tensor, bias: torch.Tensor | None, relu: bool) -> torch.Tensor:
     return torch.ops.mkldnn._linear_pointwise(x, weight, bias, "relu" if relu else "none", [], "")
+
+
+def _layers(x: torch.Tensor, weights, biases, inputs: list[torch.Tensor] | None = None) -> torch.Tensor:
+    """The forward pass; ``inputs`` collects the hidden layers' inputs for the backward pass."""
+    for k, (weight, bias) in enumerate(zip(weights, biases)):
+        if inputs is not None and k:
+            inputs.append(x)
+        x = _linear(x, weight.contiguous(), bias, relu=k < len(weights) - 1)
+    return x
 
 
 class _MLPFunction(torch.autograd.Function):
@@ -48,11 +62,7 @@ class _MLPFunction(torch.autograd.Function):
     def forward(ctx, x, n_layers, *params):  # noqa: D102
         weights, biases = params[:n_layers], params[n_layers:]
         inputs = [x]
-        for k, (weight, bias) in enumerate(zip(weights, biases)):
-            last = k == n_layers - 1
-            out = _linear(inputs[-1], weight.contiguous(), bias, relu=not last)
-            if not last:
-                inputs.append(out)
+        out = _layers(x, weights, biases, inputs)
         ctx.save_for_backward(*inputs, *weights)
         ctx.n_layers = n_layers
         return out
