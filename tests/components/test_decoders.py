@@ -29,7 +29,7 @@ def test_invalid_options_are_rejected():
                          [(TSDFDecoder, 2, True, 3000), (ColorDecoder, 2, False, 3000), (TSDFDecoder, 0, True, 17),
                           (ColorDecoder, 1, True, 1)])
 def test_onednn_layers_give_the_modules_values_and_gradients(decoder_class, hidden_layers, weight_grads, n):
-    """The oneDNN path (the default on CPU float32) against the nn.Sequential it replaces: outputs, feature
+    """The oneDNN path (MLPDecoder.onednn, off by default) against the nn.Sequential it stands in for: outputs, feature
     gradients and weight gradients, with and without weight gradients (tracking freezes the decoders)."""
     if not onednn_mlp.available():
         pytest.skip("this PyTorch build has no oneDNN linear")
